@@ -60,10 +60,15 @@ target_compile_options(ttb_flags INTERFACE -ffp-contract=off)
 if(TTB_NATIVE)
   target_compile_options(ttb_flags INTERFACE -march=native)
 endif()
+# ASan's use-after-scope poisoning is switched off: it poisons and unpoisons the shadow of every
+# xsimd::batch temporary, which made an 8-lane passage ~40x slower than Release (use-after-scope
+# off: 1.7x; measured on `ttb run`, docs/safety.md). Heap, stack-buffer, global overflow,
+# use-after-free and leaks stay checked; UBSan is unchanged.
 if(TTB_SANITIZE)
   target_compile_options(ttb_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
+                         -fno-sanitize-recover=undefined -fno-sanitize-address-use-after-scope)
   target_link_options(ttb_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(ttb_flags INTERFACE TTB_SANITIZE=1)
 endif()
 
 # ---- version / provenance ----

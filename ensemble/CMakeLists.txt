@@ -17,3 +17,12 @@ add_library(ttb::ensemble ALIAS ttb_ensemble)
 add_executable(ttb ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(ttb PRIVATE ttb::ensemble ttb_warnings)
 set_target_properties(ttb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# libFuzzer coverage (fuzz/, TTB_BUILD_FUZZ): only the study reader and the fuzz target carry
+# -fsanitize=fuzzer-no-link. Instrumenting the whole project made every passage of the sanitizer
+# test suite ~2x slower (the step loop's edges counted), for coverage the fuzzer cannot use: it
+# only calls parse_study. One clang build then serves both the sanitized suite and the fuzzer.
+if(TTB_BUILD_FUZZ)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/study.cpp PROPERTIES COMPILE_OPTIONS
+                              -fsanitize=fuzzer-no-link)
+endif()

@@ -930,8 +930,197 @@ double carbody_bounce_frequency_hz(const CarParams& car) { return carbody_bounce
 
 namespace {
 
+// Length of the well-formed UTF-8 sequence of a non-ASCII code point starting at text[i], 0 if
+// the bytes there are not one (RFC 3629: no overlongs, no surrogates, <= U+10FFFF).
+std::size_t utf8_sequence_length(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) {
+    return i + k < text.size() ? static_cast<unsigned char>(text[i + k]) : 0u;
+  };
+  const auto cont = [&](std::size_t k) { return (byte(k) & 0xC0u) == 0x80u; };
+  const unsigned b0 = byte(0);
+  if (b0 >= 0xC2u && b0 <= 0xDFu) return cont(1) ? 2 : 0;
+  if (b0 >= 0xE0u && b0 <= 0xEFu) {
+    const unsigned b1 = byte(1);
+    if ((b0 == 0xE0u && b1 < 0xA0u) || (b0 == 0xEDu && b1 > 0x9Fu)) return 0;
+    return cont(1) && cont(2) ? 3 : 0;
+  }
+  if (b0 >= 0xF0u && b0 <= 0xF4u) {
+    const unsigned b1 = byte(1);
+    if ((b0 == 0xF0u && b1 < 0x90u) || (b0 == 0xF4u && b1 > 0x8Fu)) return 0;
+    return cont(1) && cont(2) && cont(3) ? 4 : 0;
+  }
+  return 0;
+}
+
+// Refuses a non-ASCII character outside strings and comments before toml++ sees the text.
+// TOML 1.0 allows non-ASCII only inside strings (quoted keys included) and comments, so no valid
+// study is refused; but toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable, i.e. undefined
+// behaviour, for U+00A1..U+03F9 where it expects whitespace (`value § = 1`; found by the fuzzer,
+// docs/safety.md). Malformed UTF-8 is left to toml++, which answers it cleanly. A leading BOM is
+// skipped as toml++ does. The same UB is reached inside a multi-line basic string by a non-ASCII
+// character straight after a backslash (never a valid escape) or as the first character after a
+// line-ending backslash's trimmed whitespace (valid TOML, refused with a hint: the one valid
+// construct this refuses). The lexer only needs to know where strings and comments are: basic
+// "...", literal '...', multi-line """...""" and '''...''' (backslash escapes in the basic
+// ones), # to the end of the line; anything it gets wrong about a malformed file toml++ reports.
+void refuse_bare_non_ascii(std::string_view text, const std::string& source_name) {
+  enum class State { kBare, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral, kTrim };
+  State state = State::kBare;
+  std::size_t line = 1;
+  std::size_t column = 1;
+  std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
+  const auto at = [&](std::size_t k, std::string_view what) { return text.substr(k).starts_with(what); };
+  // A multi-line string closes with the last three of a run of 3..5 quotes (TOML 1.0: up to two
+  // quotes may end its content, `"""a"""""` is `a""`).
+  // Where a quote opens a string. In TOML a string starts a key (at a line start, after `{` or
+  // an inline table's `,`, after a dotted key's `.`, in a table header after `[`) or a value
+  // (after `=`, an array's `[` or `,`). Elsewhere, e.g. `2<<'é'`, the quote is inside a malformed
+  // bare token that toml++ scans character by character (is_value_terminator -> the UB above),
+  // so what follows it is checked as bare text. `last` is the last bare character other than
+  // space and tab ('\n' at the start, the quote after a string), key_context whether a key may
+  // come next, brackets the open `[` (array), `h` (table header) and `{`.
+  char last = '\n';
+  bool key_context = true;
+  std::string brackets;
+  const auto opens_string = [&] {
+    return last == '\n' || last == '=' || last == '[' || last == '{' || last == ',' ||
+           (last == '.' && key_context);
+  };
+  const auto bare = [&](char b) {
+    if (b == ' ' || b == '\t' || b == '\r') return;
+    last = b;
+    switch (b) {
+      case '\n':
+        if (brackets.empty()) key_context = true;
+        break;
+      case '=':
+        key_context = false;
+        break;
+      case '{':
+        brackets.push_back('{');
+        key_context = true;
+        break;
+      case '[':
+        brackets.push_back(key_context && (brackets.empty() || brackets.back() == 'h') ? 'h' : '[');
+        key_context = brackets.back() == 'h';
+        break;
+      case '}':
+      case ']':
+        if (!brackets.empty()) brackets.pop_back();
+        key_context = !brackets.empty() && brackets.back() == 'h';
+        break;
+      case ',':
+        key_context = !brackets.empty() && brackets.back() == '{';
+        break;
+      default:
+        break;
+    }
+  };
+  // Throws for a well-formed non-ASCII character at byte k (`ahead` characters after the
+  // current column); malformed UTF-8 is left to toml++.
+  const auto non_ascii = [&](std::size_t k, std::size_t ahead, std::string_view where) {
+    const std::size_t n = utf8_sequence_length(text, k);
+    if (n == 0) return;
+    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: character '{}' {}", source_name, line,
+                                 column + ahead, text.substr(k, n), where));
+  };
+  const auto closing_run = [&](std::size_t k, char quote) {
+    std::size_t n = 0;
+    while (n < 5 && k + n < text.size() && text[k + n] == quote) ++n;
+    return n;
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    std::size_t step = 1;
+    switch (state) {
+      case State::kBare:
+        if (c == '#') {
+          state = State::kComment;
+        } else if ((c == '"' || c == '\'') && opens_string()) {
+          const bool multi = at(i, c == '"' ? "\"\"\"" : "'''");
+          state = c == '"' ? (multi ? State::kMultiBasic : State::kBasic)
+                           : (multi ? State::kMultiLiteral : State::kLiteral);
+          step = multi ? 3 : 1;
+        } else if (static_cast<unsigned char>(c) >= 0x80u) {
+          non_ascii(i, 0,
+                    "outside a string or comment (keys and values other than strings are ASCII; "
+                    "quote a key that needs it)");
+        } else {
+          bare(c);
+        }
+        break;
+      case State::kComment:
+        if (c == '\n') {
+          state = State::kBare;
+          bare(c);
+        }
+        break;
+      case State::kBasic:
+        if (c == '\\') {
+          step = 2;
+        } else if (c == '"' || c == '\n') {
+          state = State::kBare;
+          bare(c);
+        }
+        break;
+      case State::kLiteral:
+        if (c == '\'' || c == '\n') {
+          state = State::kBare;
+          bare(c);
+        }
+        break;
+      case State::kMultiBasic:
+        if (c == '\\') {
+          const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+          if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
+            state = State::kTrim;  // a line-ending backslash
+          } else if (static_cast<unsigned char>(next) >= 0x80u) {
+            non_ascii(i + 1, 1, "after a backslash in a multi-line string (not an escape)");
+          } else {
+            step = 2;
+          }
+        } else if (at(i, "\"\"\"")) {
+          state = State::kBare;
+          step = closing_run(i, '"');
+          bare(c);
+        }
+        break;
+      case State::kMultiLiteral:
+        if (at(i, "'''")) {
+          state = State::kBare;
+          step = closing_run(i, '\'');
+          bare(c);
+        }
+        break;
+      case State::kTrim:
+        // TOML trims the whitespace and line breaks after a line-ending backslash; toml++ 3.3.0
+        // asks is_horizontal_whitespace() of the first other character, the same UB as above.
+        if (c != ' ' && c != '\t' && c != '\r' && c != '\n') {
+          if (static_cast<unsigned char>(c) >= 0x80u)
+            non_ascii(i, 0,
+                      "first after a line-ending backslash in a multi-line string (toml++ 3.3.0 "
+                      "mis-reads it; put an ASCII character first or drop the backslash)");
+          state = State::kMultiBasic;
+          continue;  // this character is string content: read it again in that state
+        }
+        break;
+    }
+    // Line and column (in code points, as toml++ counts them) of the next character.
+    for (std::size_t k = i; k < std::min(i + step, text.size()); ++k) {
+      if (text[k] == '\n') {
+        ++line;
+        column = 1;
+      } else if ((static_cast<unsigned char>(text[k]) & 0xC0u) != 0x80u) {
+        ++column;
+      }
+    }
+    i += step;
+  }
+}
+
 Study parse_study_in(std::string_view text, const std::string& source_name,
                      const std::filesystem::path& base_dir) {
+  refuse_bare_non_ascii(text, source_name);
   toml::table root;
   try {
     root = toml::parse(text, source_name);

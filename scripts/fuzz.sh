@@ -1,34 +1,32 @@
 #!/usr/bin/env bash
 # Fuzzes the study-file reader (fuzz/fuzz_study.cpp) with libFuzzer for a bounded time.
 # Usage: scripts/fuzz.sh [SECONDS]   (default 60)
-# Configures build/fuzz with clang++ (whole project: -fsanitize=fuzzer-no-link for coverage,
-# TTB_SANITIZE=ON for ASan + UBSan; tests and benchmarks off), builds fuzz_study, and runs it on
-# a COPY of fuzz/corpus (the committed seeds stay small; what the fuzzer adds is thrown away,
-# crash/timeout reproducers are kept in build/fuzz/findings/). Exit 0 when the run ends clean;
-# non-zero on a finding (crash, sanitizer report, uncaught non-InputError exception, hang over
-# -timeout=10 s, round-trip mismatch), with the reproducer's path and content printed.
+# Uses the `asan` preset's build (build/asan: clang++, ASan + UBSan, libFuzzer coverage on the
+# study reader and toml++; scripts/sanitize.sh builds the same tree, so after it only fuzz_study
+# is left to link), builds fuzz_study, and runs it on a COPY of fuzz/corpus (the committed seeds
+# stay small; what the fuzzer adds is thrown away, crash/timeout reproducers are kept in
+# build/asan/fuzz-findings/). Exit 0 when the run ends clean; non-zero on a finding (crash,
+# sanitizer report, uncaught non-InputError exception, hang over -timeout=10 s, round-trip
+# mismatch), with the reproducer's path and content printed.
 # Env: JOBS (build parallelism, default nproc), FUZZ_ARGS (extra libFuzzer flags).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 jobs=${JOBS:-$(nproc)}
-build=build/fuzz
+build=build/asan
 if ! command -v clang++ >/dev/null; then
-  echo "fuzz: clang++ not found (apt-get install clang libclang-rt-14-dev)" >&2
+  echo "fuzz: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev)" >&2
   exit 1
 fi
 
 t0=$(date +%s)
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
-  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" \
-  -DTTB_SANITIZE=ON -DTTB_BUILD_FUZZ=ON -DTTB_BUILD_TESTS=OFF -DTTB_BUILD_BENCH=OFF \
-  -DTTB_WITH_MPI=OFF >/dev/null
-cmake --build "$build" -j "$jobs" --target fuzz_study
+scripts/sanitize.sh --configure-only
+cmake --build --preset asan -j "$jobs" --target fuzz_study
 t1=$(date +%s)
 echo "fuzz: build took $((t1 - t0)) s"
 
-work="$build/corpus-run"
-findings="$build/findings"
+work="$build/fuzz-corpus-run"
+findings="$build/fuzz-findings"
 rm -rf "$work"
 mkdir -p "$work" "$findings"
 cp fuzz/corpus/* "$work/"

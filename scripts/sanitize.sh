@@ -1,15 +1,32 @@
 #!/usr/bin/env bash
-# Sanitizer proof (issue 7): configures the `asan` preset (ASan + UBSan, RelWithDebInfo, no
-# benchmarks) into build/asan, builds everything and runs the whole ctest suite under
+# Sanitizer proof (issue 7): configures the `asan` preset (clang++, ASan + UBSan, RelWithDebInfo,
+# no benchmarks, with the libFuzzer target of scripts/fuzz.sh) into build/asan, builds
+# everything and runs the whole ctest suite under
 #   ASAN_OPTIONS=detect_leaks=1 (when LeakSanitizer works here, see the probe below)
 #   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Exit status non-zero on any build error, test failure or sanitizer report (UBSan halts, and
 # ASan aborts, so a report is a failed test).
 # Usage: scripts/sanitize.sh [extra ctest args...]   e.g. scripts/sanitize.sh -LE slow
+#        scripts/sanitize.sh --configure-only        (what scripts/fuzz.sh calls)
 # Env: JOBS (default: nproc) for the build and ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
+if ! command -v clang++ >/dev/null; then
+  echo "sanitize: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev)" >&2
+  exit 1
+fi
+# build/asan was a GCC tree before the preset moved to clang; CMake cannot switch the compiler of
+# an existing cache, so a cache for another compiler is removed first.
+if [ -f build/asan/CMakeCache.txt ] &&
+  ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++' build/asan/CMakeCache.txt; then
+  echo "sanitize: build/asan was configured with another compiler; removing it"
+  rm -rf build/asan
+fi
+if [ "${1:-}" = "--configure-only" ]; then
+  cmake --preset asan >/dev/null
+  exit 0
+fi
 
 # LeakSanitizer needs ptrace-like access to stop the process at exit; some containers forbid it
 # and every test would then die with "LeakSanitizer has encountered a fatal error". Probe with a
@@ -18,7 +35,7 @@ probe_dir=$(mktemp -d)
 trap 'rm -rf "$probe_dir"' EXIT
 echo 'int main() { return 0; }' >"$probe_dir/p.cpp"
 leaks=1
-if c++ -fsanitize=address "$probe_dir/p.cpp" -o "$probe_dir/p" 2>/dev/null; then
+if clang++ -fsanitize=address "$probe_dir/p.cpp" -o "$probe_dir/p" 2>/dev/null; then
   if ! ASAN_OPTIONS=detect_leaks=1 "$probe_dir/p" >"$probe_dir/out" 2>&1; then
     leaks=0
     echo "sanitize: LeakSanitizer does not work here ($(head -c 200 "$probe_dir/out")); detect_leaks=0" >&2

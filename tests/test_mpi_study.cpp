@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <string>
 
 #include "test_resume_common.hpp"
 
@@ -17,10 +18,22 @@ using namespace ttb_test;
 const fs::path kTmp = scratch_dir("mpi_study");
 
 bool have_mpirun() {
-#if defined(__SANITIZE_ADDRESS__)
-  // OpenMPI's MPI_Init/MPI_Finalize leave allocations LeakSanitizer reports (not ttb's); an
-  // ASan build checks ttb's own leaks in the single-process tests.
-  setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
+#ifdef TTB_SANITIZE
+  // OpenMPI's MPI_Init, its progress thread and MPI_Finalize leave allocations that
+  // LeakSanitizer reports (not ttb's): scripts/lsan-openmpi.supp names those frames. OpenMPI is
+  // built without frame pointers, so the ranks unwind malloc stacks the slow way, or the
+  // suppressed frames would not be on them. ttb's own leaks in the ranks are still reported.
+  static const bool once = [] {
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string a = std::string(asan != nullptr ? asan : "") + ":fast_unwind_on_malloc=0";
+    setenv("ASAN_OPTIONS", a.c_str(), 1);
+    const char* lsan = std::getenv("LSAN_OPTIONS");
+    const std::string l = std::string(lsan != nullptr ? lsan : "") + ":suppressions=" +
+                          TTB_SOURCE_DIR + "/scripts/lsan-openmpi.supp";
+    setenv("LSAN_OPTIONS", l.c_str(), 1);
+    return true;
+  }();
+  (void)once;
 #endif
   return std::system("command -v mpirun > /dev/null 2>&1") == 0;
 }

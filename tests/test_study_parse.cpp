@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -309,6 +310,88 @@ TEST(StudyErrors, SyntaxErrorHasLineAndColumn) {
   const std::string msg = error_of("speeds_kmh = [200]\n[track\n");
   EXPECT_NE(msg.find("test.toml:2:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("TOML syntax error"), std::string::npos) << msg;
+}
+
+// Non-ASCII outside strings and comments is refused by ttb before toml++ sees it (toml++ 3.3.0
+// has undefined behaviour on U+00A1..U+03F9 where it expects whitespace, docs/safety.md), with
+// line and column in code points; non-ASCII inside every kind of string and in comments is
+// valid TOML and must still parse.
+TEST(StudyErrors, NonAsciiOutsideStringsIsRefusedWithLineAndColumn) {
+  std::string msg = error_of("speeds_kmh = [200]\nvalue \u00a7 = 1\n");
+  EXPECT_NE(msg.find("test.toml:2:7: TOML syntax error: character '\u00a7' outside a string or "
+                     "comment"),
+            std::string::npos)
+      << msg;
+  // After a string and a comment that hold non-ASCII, on the third line: column counts code
+  // points (the quoted key's u-umlaut is one column).
+  msg = error_of("name = \"Br\u00fccke\" # \u00fc\nspeeds_kmh = [200]\n\"\u00fc\" = 1 \u03a9\n");
+  EXPECT_NE(msg.find("test.toml:3:9: TOML syntax error: character '\u03a9'"), std::string::npos)
+      << msg;
+  // Inside a multi-line basic string, toml++ 3.3.0 has the same undefined behaviour right after a
+  // backslash and at the first character after a line-ending backslash's whitespace.
+  msg = error_of("speeds_kmh = [200]\nname = \"\"\"a\\\u00e9\"\"\"\n");
+  EXPECT_NE(msg.find("test.toml:2:13: TOML syntax error: character '\u00e9' after a backslash"),
+            std::string::npos)
+      << msg;
+  msg = error_of("speeds_kmh = [200]\nname = \"\"\"a \\  \n\n  \u00e9\"\"\"\n");
+  EXPECT_NE(msg.find("test.toml:4:3: TOML syntax error: character '\u00e9' first after a "
+                     "line-ending backslash"),
+            std::string::npos)
+      << msg;
+  // Malformed UTF-8 stays toml++'s answer (there is no character to name).
+  msg = error_of("speeds_kmh = [200]\nx = \xff\n");
+  EXPECT_NE(msg.find("TOML syntax error"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("outside a string"), std::string::npos) << msg;
+}
+
+TEST(StudyParse, NonAsciiInsideStringsAndCommentsIsAccepted) {
+  const std::vector<std::string> names = {
+      // basic string: escaped quotes and a # inside
+      R"("Br\u00fccke \"\u00e4\" # kein Kommentar")",
+      // literal string: a backslash is no escape
+      R"('C:\Br\u00fccke')",
+      // multi-line basic: quotes inside, an escaped quote, closing run of five quotes
+      "\"\"\"Br\u00fccke\n\"\u00e4\" \"\" \\\"\"\"\"\"\"",
+      // multi-line literal: two quotes inside, closing run of five
+      "'''Br\u00fccke\n'' \u00f6'''''",
+      // a closing run of four: the fourth quote ends the content and opens no string, so the
+      // comment's quote and the non-ASCII after it are comment text
+      "\"\"\"x\"\"\"\"  # \"\u00a7",
+      "'''x''''  # '\u00a7",
+      // multi-line basic with a line-ending backslash, ASCII first after the trimmed whitespace
+      "\"\"\"x \\\n   a\u00fc\"\"\"",
+  };
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    const std::string text = "\xEF\xBB\xBF# Stra\u00dfe \u00a7\nname = " + name +
+                             "  # \u00a7 \u03a9\nspeeds_kmh = [200]\n";
+    EXPECT_EQ(error_of(text), "");
+  }
+}
+
+// Valid TOML with non-ASCII strings in every position a string may start (keys at a line start,
+// dotted and quoted keys, inline tables, table headers, arrays of tables, nested arrays): no
+// syntax error from the scanner or toml++ (the schema may still refuse the keys).
+TEST(StudyParse, NonAsciiStringsInEveryStringPositionAreNoSyntaxError) {
+  const std::vector<std::string> texts = {
+      "speeds_kmh = [200]\n[train]\nconsist = [\"Zug-\u00fc\"]\ncar_types.\"Zug-\u00fc\".base = "
+      "'pioneer-motor'\n",
+      "speeds_kmh = [200]\n[train]\nconsist = ['Zug-\u00fc']\ncar_types = { \"Zug-\u00fc\" = { "
+      "base = \"pioneer-motor\" }, 'b\u00e4' . \"c\u00e4\" = 1 }\n",
+      "[\"\u00e9\" . '\u00e8']\n[[ \"\u00e4\" ]]\nx = [ [ '\u00f6', \"\u00f6\" ], [\n  \"\u00df\", # \u00df\n"
+      "  '''\u00df'''\n] ]\n\"\u00e7\" = \"\"\"\u00e7\"\"\"\n",
+  };
+  for (const std::string& text : texts) {
+    SCOPED_TRACE(text);
+    const std::string msg = error_of(text);
+    EXPECT_EQ(msg.find("TOML syntax error"), std::string::npos) << msg;
+  }
+  // A quote inside a malformed bare token opens no string (found by the fuzzer: toml++ scans
+  // `2<<'...` as one value and reached its UB at the non-ASCII byte).
+  const std::string msg = error_of("speeds_kmh = [2<<'<<\u00c4<<']\n");
+  EXPECT_NE(msg.find("test.toml:1:21: TOML syntax error: character '\u00c4' outside a string"),
+            std::string::npos)
+      << msg;
 }
 
 TEST(StudyWarnings, SoftSuspensionAndLargeSettlement) {
