@@ -952,147 +952,214 @@ std::size_t utf8_sequence_length(std::string_view text, std::size_t i) {
   return 0;
 }
 
-// Refuses a non-ASCII character outside strings and comments before toml++ sees the text.
-// TOML 1.0 allows non-ASCII only inside strings (quoted keys included) and comments, so no valid
-// study is refused; but toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable, i.e. undefined
-// behaviour, for U+00A1..U+03F9 where it expects whitespace (`value § = 1`; found by the fuzzer,
-// docs/safety.md). Malformed UTF-8 is left to toml++, which answers it cleanly. A leading BOM is
-// skipped as toml++ does. The same UB is reached inside a multi-line basic string by a non-ASCII
-// character straight after a backslash (never a valid escape) or as the first character after a
-// line-ending backslash's trimmed whitespace (valid TOML, refused with a hint: the one valid
-// construct this refuses). The lexer only needs to know where strings and comments are: basic
-// "...", literal '...', multi-line """...""" and '''...''' (backslash escapes in the basic
-// ones), # to the end of the line; anything it gets wrong about a malformed file toml++ reports.
+// Refuses a non-ASCII character that toml++ would read as bare text, before toml++ sees the file.
+// toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable, i.e. undefined behaviour, in
+// is_non_ascii_horizontal_whitespace for most of U+00A1..U+0499 and U+FC6A..U+FEFE, which it
+// asks of every character it scans outside a string: `value § = 1` (found by the fuzzer,
+// docs/safety.md). TOML 1.0 allows non-ASCII only in strings and comments, so refusing it
+// elsewhere refuses no valid study. Inside a multi-line basic string the same UB is reached by a
+// non-ASCII character straight after a backslash (never a valid escape) and by the first
+// character after a line-ending backslash's trimmed whitespace (valid TOML: the one valid
+// construct refused, with a hint). Malformed UTF-8 and a leading BOM are left to toml++, which
+// answers both cleanly.
+//
+// The scanner follows TOML's grammar closely enough to know where toml++ reads a string: a quote
+// opens one only at the start of a key or a value. Inside a bare token toml++ scans the quote as
+// part of the token (`[2<<'Ä']`, `[20s{"""…`: fuzzer findings), so the text after it is checked
+// as bare. Once the text is malformed in a way this grammar does not follow, every later
+// non-ASCII character outside a comment is refused (toml++ would refuse that file anyway).
 void refuse_bare_non_ascii(std::string_view text, const std::string& source_name) {
-  enum class State { kBare, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral, kTrim };
-  State state = State::kBare;
+  enum class Lex { kBare, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral, kTrim };
+  // Where the bare text is: a key may start, inside a bare key, after a key, a value may start,
+  // inside a bare value token (number, date, bool, or garbage), after a value, or lost.
+  enum class Pos { kKeyStart, kInKey, kAfterKey, kValueStart, kInValue, kAfterValue, kLost };
+  Lex lex = Lex::kBare;
+  Pos pos = Pos::kKeyStart;
+  Pos string_from = Pos::kKeyStart;  // where the open string started
+  std::string brackets;              // open `[` (array), `h` (table header), `{` (inline table)
+  std::size_t token_start = 0;       // first byte of the bare value token (kInValue)
+  std::size_t lost_line = 0;
+  std::size_t lost_column = 0;
   std::size_t line = 1;
   std::size_t column = 1;
   std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
   const auto at = [&](std::size_t k, std::string_view what) { return text.substr(k).starts_with(what); };
-  // A multi-line string closes with the last three of a run of 3..5 quotes (TOML 1.0: up to two
-  // quotes may end its content, `"""a"""""` is `a""`).
-  // Where a quote opens a string. In TOML a string starts a key (at a line start, after `{` or
-  // an inline table's `,`, after a dotted key's `.`, in a table header after `[`) or a value
-  // (after `=`, an array's `[` or `,`). Elsewhere, e.g. `2<<'é'`, the quote is inside a malformed
-  // bare token that toml++ scans character by character (is_value_terminator -> the UB above),
-  // so what follows it is checked as bare text. `last` is the last bare character other than
-  // space and tab ('\n' at the start, the quote after a string), key_context whether a key may
-  // come next, brackets the open `[` (array), `h` (table header) and `{`.
-  char last = '\n';
-  bool key_context = true;
-  std::string brackets;
-  const auto opens_string = [&] {
-    return last == '\n' || last == '=' || last == '[' || last == '{' || last == ',' ||
-           (last == '.' && key_context);
-  };
-  const auto bare = [&](char b) {
-    if (b == ' ' || b == '\t' || b == '\r') return;
-    last = b;
-    switch (b) {
-      case '\n':
-        if (brackets.empty()) key_context = true;
-        break;
-      case '=':
-        key_context = false;
-        break;
-      case '{':
-        brackets.push_back('{');
-        key_context = true;
-        break;
-      case '[':
-        brackets.push_back(key_context && (brackets.empty() || brackets.back() == 'h') ? 'h' : '[');
-        key_context = brackets.back() == 'h';
-        break;
-      case '}':
-      case ']':
-        if (!brackets.empty()) brackets.pop_back();
-        key_context = !brackets.empty() && brackets.back() == 'h';
-        break;
-      case ',':
-        key_context = !brackets.empty() && brackets.back() == '{';
-        break;
-      default:
-        break;
-    }
-  };
-  // Throws for a well-formed non-ASCII character at byte k (`ahead` characters after the
-  // current column); malformed UTF-8 is left to toml++.
+  // Throws for a well-formed non-ASCII character at byte k (`ahead` columns after the current).
   const auto non_ascii = [&](std::size_t k, std::size_t ahead, std::string_view where) {
     const std::size_t n = utf8_sequence_length(text, k);
     if (n == 0) return;
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: character '{}' {}", source_name, line,
-                                 column + ahead, text.substr(k, n), where));
+    std::string msg = fmt::format("{}:{}:{}: TOML syntax error: character '{}' {}", source_name, line,
+                                  column + ahead, text.substr(k, n), where);
+    if (lex == Lex::kBare && pos == Pos::kLost)
+      msg += fmt::format(" (the TOML is malformed from {}:{})", lost_line, lost_column);
+    throw InputError(msg);
   };
+  // A multi-line string closes with the last three of a run of 3..5 quotes (TOML 1.0: up to two
+  // quotes may end its content, `"""a"""""` is `a""`).
   const auto closing_run = [&](std::size_t k, char quote) {
     std::size_t n = 0;
     while (n < 5 && k + n < text.size() && text[k + n] == quote) ++n;
     return n;
   };
+  const auto lose = [&] {
+    if (pos == Pos::kLost) return;
+    pos = Pos::kLost;
+    lost_line = line;
+    lost_column = column;
+  };
+  const auto top = [&] { return brackets.empty() ? '\0' : brackets.back(); };
+  const auto is_key_char = [](char b) {
+    return (b >= 'A' && b <= 'Z') || (b >= 'a' && b <= 'z') || (b >= '0' && b <= '9') || b == '_' ||
+           b == '-';
+  };
+  // `YYYY-MM-DD` followed by one space and a digit is a date-time (TOML allows the space).
+  const auto is_date_then_time = [&](std::size_t end) {
+    const std::string_view t = text.substr(token_start, end - token_start);
+    const auto digit = [](char d) { return d >= '0' && d <= '9'; };
+    return t.size() == 10 && t[4] == '-' && t[7] == '-' && digit(t[0]) && digit(t[9]) &&
+           text[end] == ' ' && end + 1 < text.size() && digit(text[end + 1]);
+  };
+  // A line break in bare text (or at the end of a comment or a broken single-line string).
+  const auto line_break = [&] {
+    if (pos == Pos::kLost) return;
+    const bool in_array = !brackets.empty() && brackets.find_first_not_of('[') == std::string::npos;
+    if (in_array) {
+      if (pos == Pos::kInValue) pos = Pos::kAfterValue;
+    } else if (brackets.empty() &&
+               (pos == Pos::kKeyStart || pos == Pos::kInValue || pos == Pos::kAfterValue)) {
+      pos = Pos::kKeyStart;
+    } else {
+      lose();  // a key without `=`, `x =` with no value, an open header or inline table
+    }
+  };
+  // After `,`, `]` or `}`, which end a value wherever they are (toml++'s value terminators).
+  const auto close_or_next = [&](char b) {
+    if (b == ',' && top() == '[') pos = Pos::kValueStart;
+    else if (b == ',' && top() == '{') pos = Pos::kKeyStart;
+    else if ((b == ']' && top() == '[') || (b == '}' && top() == '{')) {
+      brackets.pop_back();
+      pos = Pos::kAfterValue;
+    } else {
+      lose();
+    }
+  };
+  // One bare ASCII character other than a quote or `#`.
+  const auto bare = [&](char b) {
+    if (b == '\n') return line_break();
+    const bool space = b == ' ' || b == '\t' || b == '\r';
+    switch (pos) {
+      case Pos::kKeyStart:
+        if (space) break;
+        if (is_key_char(b)) pos = Pos::kInKey;
+        else if (b == '[' && (brackets.empty() || top() == 'h') && !(brackets.size() > 1)) brackets.push_back('h');
+        else if (b == '}' && top() == '{') close_or_next(b);
+        else lose();
+        break;
+      case Pos::kInKey:
+      case Pos::kAfterKey:
+        if (space) pos = Pos::kAfterKey;
+        else if (is_key_char(b) && pos == Pos::kInKey) break;
+        else if (b == '.') pos = Pos::kKeyStart;
+        else if (b == '=' && top() != 'h') pos = Pos::kValueStart;
+        else if (b == ']' && top() == 'h') {
+          brackets.pop_back();
+          pos = top() == 'h' ? Pos::kAfterKey : Pos::kAfterValue;
+        } else lose();
+        break;
+      case Pos::kValueStart:
+        if (space) break;
+        if (b == '[') brackets.push_back('[');
+        else if (b == '{') {
+          brackets.push_back('{');
+          pos = Pos::kKeyStart;
+        } else if (b == ']' && top() == '[') close_or_next(b);
+        else if (b == ',' || b == ']' || b == '}') lose();
+        else {
+          pos = Pos::kInValue;
+          token_start = i;
+        }
+        break;
+      case Pos::kInValue:
+        if (space && is_date_then_time(i)) break;  // the space of `1979-05-27 07:32:00`
+        if (space) pos = Pos::kAfterValue;
+        else if (b == ',' || b == ']' || b == '}') close_or_next(b);
+        break;  // anything else, quotes and brackets included, is part of the token
+      case Pos::kAfterValue:
+        if (space) break;
+        if (b == ',' || b == ']' || b == '}') close_or_next(b);
+        else lose();
+        break;
+      case Pos::kLost:
+        break;
+    }
+  };
+  const auto close_string = [&] {
+    lex = Lex::kBare;
+    pos = string_from == Pos::kKeyStart ? Pos::kAfterKey : Pos::kAfterValue;
+  };
+
   while (i < text.size()) {
     const char c = text[i];
     std::size_t step = 1;
-    switch (state) {
-      case State::kBare:
+    switch (lex) {
+      case Lex::kBare:
         if (c == '#') {
-          state = State::kComment;
-        } else if ((c == '"' || c == '\'') && opens_string()) {
+          lex = Lex::kComment;
+        } else if ((c == '"' || c == '\'') && (pos == Pos::kKeyStart || pos == Pos::kValueStart)) {
           const bool multi = at(i, c == '"' ? "\"\"\"" : "'''");
-          state = c == '"' ? (multi ? State::kMultiBasic : State::kBasic)
-                           : (multi ? State::kMultiLiteral : State::kLiteral);
+          lex = c == '"' ? (multi ? Lex::kMultiBasic : Lex::kBasic)
+                         : (multi ? Lex::kMultiLiteral : Lex::kLiteral);
+          string_from = pos;
           step = multi ? 3 : 1;
         } else if (static_cast<unsigned char>(c) >= 0x80u) {
           non_ascii(i, 0,
                     "outside a string or comment (keys and values other than strings are ASCII; "
                     "quote a key that needs it)");
+        } else if (c == '"' || c == '\'') {
+          if (pos != Pos::kInValue) lose();  // a quote after a key or a value
         } else {
           bare(c);
         }
         break;
-      case State::kComment:
+      case Lex::kComment:
         if (c == '\n') {
-          state = State::kBare;
-          bare(c);
+          lex = Lex::kBare;
+          line_break();
         }
         break;
-      case State::kBasic:
-        if (c == '\\') {
+      case Lex::kBasic:
+      case Lex::kLiteral:
+        if (c == '\\' && lex == Lex::kBasic) {
           step = 2;
-        } else if (c == '"' || c == '\n') {
-          state = State::kBare;
-          bare(c);
+        } else if (c == '\n') {  // a single-line string broken by a line break
+          lex = Lex::kBare;
+          lose();
+        } else if (c == (lex == Lex::kBasic ? '"' : '\'')) {
+          close_string();
         }
         break;
-      case State::kLiteral:
-        if (c == '\'' || c == '\n') {
-          state = State::kBare;
-          bare(c);
-        }
-        break;
-      case State::kMultiBasic:
+      case Lex::kMultiBasic:
         if (c == '\\') {
           const char next = i + 1 < text.size() ? text[i + 1] : '\0';
           if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
-            state = State::kTrim;  // a line-ending backslash
+            lex = Lex::kTrim;  // a line-ending backslash
           } else if (static_cast<unsigned char>(next) >= 0x80u) {
             non_ascii(i + 1, 1, "after a backslash in a multi-line string (not an escape)");
           } else {
             step = 2;
           }
         } else if (at(i, "\"\"\"")) {
-          state = State::kBare;
           step = closing_run(i, '"');
-          bare(c);
+          close_string();
         }
         break;
-      case State::kMultiLiteral:
+      case Lex::kMultiLiteral:
         if (at(i, "'''")) {
-          state = State::kBare;
           step = closing_run(i, '\'');
-          bare(c);
+          close_string();
         }
         break;
-      case State::kTrim:
+      case Lex::kTrim:
         // TOML trims the whitespace and line breaks after a line-ending backslash; toml++ 3.3.0
         // asks is_horizontal_whitespace() of the first other character, the same UB as above.
         if (c != ' ' && c != '\t' && c != '\r' && c != '\n') {
@@ -1100,7 +1167,7 @@ void refuse_bare_non_ascii(std::string_view text, const std::string& source_name
             non_ascii(i, 0,
                       "first after a line-ending backslash in a multi-line string (toml++ 3.3.0 "
                       "mis-reads it; put an ASCII character first or drop the backslash)");
-          state = State::kMultiBasic;
+          lex = Lex::kMultiBasic;
           continue;  // this character is string content: read it again in that state
         }
         break;

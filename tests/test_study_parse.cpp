@@ -380,6 +380,10 @@ TEST(StudyParse, NonAsciiStringsInEveryStringPositionAreNoSyntaxError) {
       "base = \"pioneer-motor\" }, 'b\u00e4' . \"c\u00e4\" = 1 }\n",
       "[\"\u00e9\" . '\u00e8']\n[[ \"\u00e4\" ]]\nx = [ [ '\u00f6', \"\u00f6\" ], [\n  \"\u00df\", # \u00df\n"
       "  '''\u00df'''\n] ]\n\"\u00e7\" = \"\"\"\u00e7\"\"\"\n",
+      // values of every other type before a non-ASCII string: the scanner must not lose track
+      "a = 1979-05-27 07:32:00Z\nb = 1979-05-27T07:32:00.999-07:00\nc = 07:32:00\nd = +inf\n"
+      "e = [\n  1, # \u00e9\n  -2.5e3,\n]\nf = [ {g = true}, { h = 0x1F, i = [] }, {} ]\n"
+      "j = \"\u00e9\"\r\nk = { l = { m = '\u00e9' } }\r\n[n]\n\"\u00e9\" = \"\u00e9\"\n",
   };
   for (const std::string& text : texts) {
     SCOPED_TRACE(text);
@@ -392,6 +396,11 @@ TEST(StudyParse, NonAsciiStringsInEveryStringPositionAreNoSyntaxError) {
   EXPECT_NE(msg.find("test.toml:1:21: TOML syntax error: character '\u00c4' outside a string"),
             std::string::npos)
       << msg;
+  // ... and so does a quote after a bracket inside such a token (`{` there is not a table).
+  const std::string msg2 = error_of("speeds_kmh = [20s{{Q{\"\"\"\u00c4\"\"\"]\n");
+  EXPECT_NE(msg2.find("test.toml:1:25: TOML syntax error: character '\u00c4' outside a string"),
+            std::string::npos)
+      << msg2;
 }
 
 TEST(StudyWarnings, SoftSuspensionAndLargeSettlement) {
