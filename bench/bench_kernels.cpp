@@ -30,20 +30,12 @@
 
 #include "ensemble/statistics.hpp"
 #include "kernels/passage.hpp"
+#include "bench/common.hpp"
 
 namespace {
 
-bool g_short = false;
-
-ttb::ModelParams bench_params(double margin) {
-  ttb::ModelParams p;  // defaults: 6 cars, 9 × 40 m
-  if (g_short) {
-    p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-    p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  }
-  p.solver.active_track_margin_m = margin;
-  return p;
-}
+using ttb_bench::bench_params;
+using ttb_bench::g_short;
 
 /// Shared set-up: model, irregularity, a mid-passage state (from a short run of the loop).
 template <class V>
@@ -255,20 +247,4 @@ BENCHMARK(BM_Summarise)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const char* quick = std::getenv("TTB_BENCH_QUICK");
-  g_short = quick != nullptr && std::strcmp(quick, "1") == 0;
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--short") == 0) {
-      g_short = true;
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return ttb_bench::run_main(argc, argv); }

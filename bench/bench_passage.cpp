@@ -14,21 +14,11 @@
 #include <vector>
 
 #include "kernels/passage.hpp"
+#include "bench/common.hpp"
 
 namespace {
 
-bool g_short = false;
-
-ttb::ModelParams bench_params(double margin) {
-  ttb::ModelParams p;  // defaults: 6 cars, 9 × 40 m
-  // margin < 0: the default solver.active_track_margin_m; 0: the whole track every step.
-  if (margin >= 0.0) p.solver.active_track_margin_m = margin;
-  if (g_short) {
-    p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-    p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  }
-  return p;
-}
+using ttb_bench::bench_params;
 
 template <class V>
 void BM_Passage(benchmark::State& state) {
@@ -71,20 +61,4 @@ BENCHMARK_TEMPLATE(BM_Passage, ttb::Batch)
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const char* quick = std::getenv("TTB_BENCH_QUICK");
-  g_short = quick != nullptr && std::strcmp(quick, "1") == 0;
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--short") == 0) {
-      g_short = true;
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return ttb_bench::run_main(argc, argv); }

@@ -13,10 +13,11 @@
 #include "ensemble/runner.hpp"
 #include "ensemble/study.hpp"
 #include "kernels/ops.hpp"
+#include "bench/common.hpp"
 
 namespace {
 
-bool g_short = false;
+using ttb_bench::g_short;
 
 ttb::Study bench_study() {
   ttb::Study s = ttb::load_study(std::string(TTB_SOURCE_DIR) + "/examples/classic.toml");
@@ -57,20 +58,4 @@ BENCHMARK(BM_Study)
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const char* quick = std::getenv("TTB_BENCH_QUICK");
-  g_short = quick != nullptr && std::strcmp(quick, "1") == 0;
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--short") == 0) {
-      g_short = true;
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return ttb_bench::run_main(argc, argv); }

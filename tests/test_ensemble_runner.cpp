@@ -26,41 +26,13 @@
 #include "ensemble/study.hpp"
 #include "kernels/input_error.hpp"
 #include "kernels/ops.hpp"
+#include "models/tiny_study.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kTinyStudy = R"(name = "tiny"
-speeds_kmh = [200, 250]
-realisations = 9
-seed = 7
-
-[train]
-consist = ["pioneer-motor", "pioneer-trailer"]
-
-[bridge]
-spans = { count = 2, length_m = 20.0 }
-approach_length_m = 20.0
-modes_per_span = 3
-elements_per_span = 10
-
-[solver]
-lead_in_m = 15.0
-irregularity_ramp_m = 10.0
-run_out_m = 5.0
-track_end_buffer_m = 15.0
-
-[irregularity]
-lambda_max_m = 40.0
-
-[settlement]
-supports = [1]
-values_mm = [0, 10]
-
-[output]
-plots = false
-)";
+const std::string kTinyStudy = ttb_test::tiny_study_toml(9);
 
 // Per process: ctest -j runs each TEST of this file as its own process at the same time.
 const fs::path kTmp = fs::path(TTB_TEST_TMP) / ("ensemble_runner-" + std::to_string(::getpid()));

@@ -21,42 +21,15 @@
 #include <type_traits>
 #include <vector>
 
+#include "models/tiny_study.hpp"
+
 namespace ttb_test {
 
 namespace fs = std::filesystem;
 
 // 2 speeds x 2 settlements; run with --lanes 1 --realisations 12 it is 48 batches of one
 // realisation (~2-3 s on one core), long enough to be stopped partway with a few batches done.
-inline constexpr const char* kTinyStudy = R"(name = "tiny"
-speeds_kmh = [200, 250]
-realisations = 12
-seed = 7
-
-[train]
-consist = ["pioneer-motor", "pioneer-trailer"]
-
-[bridge]
-spans = { count = 2, length_m = 20.0 }
-approach_length_m = 20.0
-modes_per_span = 3
-elements_per_span = 10
-
-[solver]
-lead_in_m = 15.0
-irregularity_ramp_m = 10.0
-run_out_m = 5.0
-track_end_buffer_m = 15.0
-
-[irregularity]
-lambda_max_m = 40.0
-
-[settlement]
-supports = [1]
-values_mm = [0, 10]
-
-[output]
-plots = false
-)";
+inline const std::string kTinyStudy = tiny_study_toml(12);
 inline constexpr std::size_t kTinyBatches = 48;  // 4 cases x 12 realisations at --lanes 1
 
 // A scratch directory for this test process: ctest runs every TEST as its own process, in
