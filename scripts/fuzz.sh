@@ -15,7 +15,7 @@ seconds=${1:-60}
 jobs=${JOBS:-$(nproc)}
 build=build/asan
 if ! command -v clang++ >/dev/null; then
-  echo "fuzz: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev)" >&2
+  echo "fuzz: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev, llvm-14)" >&2
   exit 1
 fi
 
@@ -36,6 +36,10 @@ rm -f "$findings"/*
 # stops the run (libFuzzer then saves the input as a crash).
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Symbolized reports (file:line) need llvm-symbolizer; Debian's llvm-14 has it off PATH.
+if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
+  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+fi
 log="$build/fuzz.log"
 status=0
 # shellcheck disable=SC2086

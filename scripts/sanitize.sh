@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
 if ! command -v clang++ >/dev/null; then
-  echo "sanitize: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev)" >&2
+  echo "sanitize: clang++ not found (scripts/setup.sh installs clang, libclang-rt-14-dev, libomp-14-dev, llvm-14)" >&2
   exit 1
 fi
 # build/asan was a GCC tree before the preset moved to clang; CMake cannot switch the compiler of
@@ -43,6 +43,10 @@ if clang++ -fsanitize=address "$probe_dir/p.cpp" -o "$probe_dir/p" 2>/dev/null; 
 fi
 export ASAN_OPTIONS="detect_leaks=${leaks}:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Symbolized reports (file:line) need llvm-symbolizer; Debian's llvm-14 has it off PATH.
+if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
+  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+fi
 echo "sanitize: ASAN_OPTIONS=$ASAN_OPTIONS UBSAN_OPTIONS=$UBSAN_OPTIONS"
 
 t0=$(date +%s)
