@@ -124,14 +124,24 @@ TEST(MpiStudy, TwoRanksResumeACheckpointOfOneProcess) {
 // finishes its batch in flight, rank 0 prints one message with the count over both ranks, and
 // the checkpoint resumes (here in one process) to the uninterrupted outputs. mpirun's own exit
 // code for a job it was told to stop is OpenMPI's (1 here), so only "non-zero" is asserted.
+// mpirun reaches the ranks about 1 s after its own SIGTERM (measured: a 2-rank run signalled
+// at 0.8 s stopped with 72 of 256 batches done, 2.0 s later). The 48-batch study finishes in
+// ~1.2 s in Release, so it could end before the signal arrived (seen in CI: "0 interrupted",
+// results written); with 36 realisations (144 batches, ~3.5 s) ~3 s remain after the sixth
+// batch, three times the delay.
 TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   TTB_REQUIRE_MPI();
-  const fs::path& ref = one_process();
+  const std::vector<std::string> n36 = {"--realisations", "36"};
+  const fs::path ref = kTmp / "term-ref";
+  fs::remove_all(ref);
+  write_file(kTmp / "tiny.toml", kTinyStudy);
+  ASSERT_EQ(run_command(study(ref, "2", n36), kTmp / "term-ref.log"), 0)
+      << read_file(kTmp / "term-ref.log");
   const fs::path out = kTmp / "term";
   const fs::path ckpt = kTmp / "term.partial";
   fs::remove_all(out);
   fs::remove_all(ckpt);
-  const pid_t pid = spawn(mpirun(2, study(out, "1")), kTmp / "term-first.log");
+  const pid_t pid = spawn(mpirun(2, study(out, "1", n36)), kTmp / "term-first.log");
   int early = -1;
   ASSERT_TRUE(wait_for_batches(pid, ckpt, 6, &early)) << "exit " << early;
   kill(pid, SIGTERM);
@@ -139,11 +149,14 @@ TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   const std::string log = read_file(kTmp / "term-first.log");
   EXPECT_EQ(count(log, "ttb: interrupted: "), 1u) << log;
   EXPECT_NE(log.find("resume with: mpirun -np 2 ttb study"), std::string::npos) << log;
-  EXPECT_NE(log.find(std::to_string(batch_files(ckpt)) + " of 48 batches done"), std::string::npos)
+  EXPECT_NE(log.find(std::to_string(batch_files(ckpt)) + " of 144 batches done"),
+            std::string::npos)
       << "the count covers both ranks' batch files\n"
       << log;
   EXPECT_FALSE(fs::exists(out));
-  const int rc = run_command(study(out, "2", {"--resume"}), kTmp / "term-resumed.log");
+  std::vector<std::string> resume = n36;
+  resume.push_back("--resume");
+  const int rc = run_command(study(out, "2", resume), kTmp / "term-resumed.log");
   ASSERT_EQ(rc, 0) << read_file(kTmp / "term-resumed.log");
   expect_same_outputs(ref, out);
 }
