@@ -273,9 +273,16 @@ void run(const StudyArgs& a) {
     MpiContext mpi;
     try {
       exit_code = run_study_command(a, mpi);
-    } catch (const InputError&) {
-      // Every rank fails the same check; rank 0 alone lets main() print it.
-      if (mpi.is_root()) throw;
+    } catch (const InputError& e) {
+      // Every rank fails the same check; rank 0 alone prints it. Under MPI it prints here,
+      // before MPI_Finalize (collective): once any rank has exited non-zero mpirun kills the
+      // rest, so a message left to main(), after finalisation, was sometimes lost (seen in CI:
+      // MpiStudy.InputErrorExitsTwoWithOneMessage, rank 1 exited 2 first).
+      if (!mpi.distributed()) throw;
+      if (mpi.is_root()) {
+        fmt::print(stderr, "ttb: error: {}\n", e.what());
+        std::fflush(stderr);
+      }
       exit_code = kExitInputError;
     } catch (const std::exception& e) {
       if (!mpi.distributed()) throw;
