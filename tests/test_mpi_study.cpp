@@ -128,20 +128,30 @@ TEST(MpiStudy, TwoRanksResumeACheckpointOfOneProcess) {
 // at 0.8 s stopped with 72 of 256 batches done, 2.0 s later). The 48-batch study finishes in
 // ~1.2 s in Release, so it could end before the signal arrived (seen in CI: "0 interrupted",
 // results written); with 36 realisations (144 batches, ~3.5 s) ~3 s remain after the sixth
-// batch, three times the delay.
+// batch, three times the delay. The sanitizer build is ~8x slower per batch, so there the
+// 48-batch study (~10 s) already leaves that margin and shares the reference run.
+#ifdef TTB_SANITIZE
+constexpr int kTermRealisations = 12;
+#else
+constexpr int kTermRealisations = 36;
+#endif
 TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   TTB_REQUIRE_MPI();
-  const std::vector<std::string> n36 = {"--realisations", "36"};
-  const fs::path ref = kTmp / "term-ref";
-  fs::remove_all(ref);
-  write_file(kTmp / "tiny.toml", kTinyStudy);
-  ASSERT_EQ(run_command(study(ref, "2", n36), kTmp / "term-ref.log"), 0)
-      << read_file(kTmp / "term-ref.log");
+  const std::vector<std::string> n_term = {"--realisations", std::to_string(kTermRealisations)};
+  fs::path ref = kTmp / "term-ref";
+  if (kTermRealisations == 12) {
+    ref = one_process();
+  } else {
+    fs::remove_all(ref);
+    write_file(kTmp / "tiny.toml", kTinyStudy);
+    ASSERT_EQ(run_command(study(ref, "2", n_term), kTmp / "term-ref.log"), 0)
+        << read_file(kTmp / "term-ref.log");
+  }
   const fs::path out = kTmp / "term";
   const fs::path ckpt = kTmp / "term.partial";
   fs::remove_all(out);
   fs::remove_all(ckpt);
-  const pid_t pid = spawn(mpirun(2, study(out, "1", n36)), kTmp / "term-first.log");
+  const pid_t pid = spawn(mpirun(2, study(out, "1", n_term)), kTmp / "term-first.log");
   int early = -1;
   ASSERT_TRUE(wait_for_batches(pid, ckpt, 6, &early)) << "exit " << early;
   kill(pid, SIGTERM);
@@ -149,12 +159,13 @@ TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   const std::string log = read_file(kTmp / "term-first.log");
   EXPECT_EQ(count(log, "ttb: interrupted: "), 1u) << log;
   EXPECT_NE(log.find("resume with: mpirun -np 2 ttb study"), std::string::npos) << log;
-  EXPECT_NE(log.find(std::to_string(batch_files(ckpt)) + " of 144 batches done"),
+  EXPECT_NE(log.find(std::to_string(batch_files(ckpt)) + " of " +
+                     std::to_string(4 * kTermRealisations) + " batches done"),
             std::string::npos)
       << "the count covers both ranks' batch files\n"
       << log;
   EXPECT_FALSE(fs::exists(out));
-  std::vector<std::string> resume = n36;
+  std::vector<std::string> resume = n_term;
   resume.push_back("--resume");
   const int rc = run_command(study(out, "2", resume), kTmp / "term-resumed.log");
   ASSERT_EQ(rc, 0) << read_file(kTmp / "term-resumed.log");
