@@ -35,11 +35,8 @@ rm -f "$findings"/*
 # detect_leaks=1: a leak in the reader is a finding too. halt_on_error: the first UBSan report
 # stops the run (libFuzzer then saves the input as a crash).
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# Symbolized reports (file:line) need llvm-symbolizer; Debian's llvm-14 has it off PATH.
-if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
-  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
-fi
+# shellcheck source=scripts/sanitizer-env.sh
+source scripts/sanitizer-env.sh
 log="$build/fuzz.log"
 status=0
 # shellcheck disable=SC2086

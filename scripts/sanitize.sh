@@ -42,11 +42,8 @@ if clang++ -fsanitize=address "$probe_dir/p.cpp" -o "$probe_dir/p" 2>/dev/null; 
   fi
 fi
 export ASAN_OPTIONS="detect_leaks=${leaks}:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# Symbolized reports (file:line) need llvm-symbolizer; Debian's llvm-14 has it off PATH.
-if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
-  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
-fi
+# shellcheck source=scripts/sanitizer-env.sh
+source scripts/sanitizer-env.sh
 echo "sanitize: ASAN_OPTIONS=$ASAN_OPTIONS UBSAN_OPTIONS=$UBSAN_OPTIONS"
 
 t0=$(date +%s)

@@ -131,7 +131,7 @@ TEST(MpiStudy, TwoRanksResumeACheckpointOfOneProcess) {
 // batch, three times the delay. The sanitizer build is ~8x slower per batch, so there the
 // 48-batch study (~10 s) already leaves that margin and shares the reference run.
 #ifdef TTB_SANITIZE
-constexpr int kTermRealisations = 12;
+constexpr int kTermRealisations = kTinyRealisations;
 #else
 constexpr int kTermRealisations = 36;
 #endif
@@ -139,7 +139,7 @@ TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   TTB_REQUIRE_MPI();
   const std::vector<std::string> n_term = {"--realisations", std::to_string(kTermRealisations)};
   fs::path ref = kTmp / "term-ref";
-  if (kTermRealisations == 12) {
+  if (kTermRealisations == kTinyRealisations) {
     ref = one_process();
   } else {
     fs::remove_all(ref);
@@ -160,7 +160,7 @@ TEST(MpiStudy, SigtermUnderMpirunStopsBothRanksAndResumes) {
   EXPECT_EQ(count(log, "ttb: interrupted: "), 1u) << log;
   EXPECT_NE(log.find("resume with: mpirun -np 2 ttb study"), std::string::npos) << log;
   EXPECT_NE(log.find(std::to_string(batch_files(ckpt)) + " of " +
-                     std::to_string(4 * kTermRealisations) + " batches done"),
+                     std::to_string(kTinyCases * kTermRealisations) + " batches done"),
             std::string::npos)
       << "the count covers both ranks' batch files\n"
       << log;

@@ -29,8 +29,10 @@ namespace fs = std::filesystem;
 
 // 2 speeds x 2 settlements; run with --lanes 1 --realisations 12 it is 48 batches of one
 // realisation (~2-3 s on one core), long enough to be stopped partway with a few batches done.
-inline const std::string kTinyStudy = tiny_study_toml(12);
-inline constexpr std::size_t kTinyBatches = 48;  // 4 cases x 12 realisations at --lanes 1
+inline constexpr int kTinyRealisations = 12;
+inline constexpr std::size_t kTinyCases = 4;  // 2 speeds x 2 settlements
+inline const std::string kTinyStudy = tiny_study_toml(kTinyRealisations);
+inline constexpr std::size_t kTinyBatches = kTinyCases * kTinyRealisations;  // at --lanes 1
 
 // A scratch directory for this test process: ctest runs every TEST as its own process, in
 // parallel (-j), so names must not collide. Removed at exit unless a test failed (the logs in
