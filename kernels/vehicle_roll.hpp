@@ -73,6 +73,8 @@ inline CarRollParams builtin_roll_params(const CarParams& car, const std::string
 }
 
 inline constexpr int kRollCarDofs = kCarDofs + 1 + static_cast<int>(kBogiesPerCar) + kCarWheelsets;
+static_assert(static_cast<std::size_t>(kRollCarDofs) == kRollDofsPerCar,
+              "the 17-DOF car and the two-rail state layout agree on the DOF count");
 inline constexpr int kRollCarBodyDofs = kCarBodyDofs + 1 + static_cast<int>(kBogiesPerCar);
 inline constexpr int kCarbodyRoll = kCarDofs;  ///< φ_c
 constexpr int bogie_roll(std::size_t b) { return kCarbodyRoll + 1 + static_cast<int>(b); }
