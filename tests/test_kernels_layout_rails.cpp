@@ -1,14 +1,18 @@
 // The two-rail state layout (kernels/layout.hpp, docs/architecture.md "Two rails"): rails = 1
 // is the vertical model's layout index for index; rails = 2 has 17-DOF cars, rail-major rail
 // and ballast blocks, sleeper bounce then roll, every index in exactly one block with its own
-// name, and the roll DOF names agree with kernels/vehicle_roll.hpp.
+// name, and the roll DOF names agree with kernels/vehicle_roll.hpp; the symmetric static
+// state goes to both rails with zero roll (kernels/two_rails.hpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "kernels/layout.hpp"
+#include "kernels/two_rails.hpp"
 #include "kernels/vehicle_roll.hpp"
 
 namespace {
@@ -99,5 +103,52 @@ TEST(KernelsLayoutRails, OtherRailCountsAreRefused) {
   EXPECT_THROW(ttb::StateLayout::make(kCars, kRail, kSleepers, kBallast, kModal, 0),
                std::invalid_argument);
   EXPECT_THROW(ttb::StateLayout::make(kCars, kRail, kSleepers, kBallast, kModal, 3),
+               std::invalid_argument);
+}
+
+// The two-rail static state from the one-rail one: every one-rail value lands, bit for bit, on
+// its DOF on both rails; every roll DOF is exactly zero; nothing else is written.
+TEST(KernelsLayoutRails, SymmetricStateGoesToBothRailsWithZeroRoll) {
+  const ttb::StateLayout one = ttb::StateLayout::make(kCars, kRail, kSleepers, kBallast, kModal);
+  const ttb::StateLayout two =
+      ttb::StateLayout::make(kCars, kRail, kSleepers, kBallast, kModal, /*rails=*/2);
+  std::vector<double> x1(one.n_dof), x2(two.n_dof, -7.0);
+  for (std::size_t i = 0; i < one.n_dof; ++i) x1[i] = 1e-3 * std::sin(1.0 + 0.37 * i);  // distinct
+  ttb::symmetric_state_to_two_rails(one, two, x1.data(), x2.data());
+  std::vector<int> hit(two.n_dof, 0);
+  auto expect = [&](std::size_t i2, std::size_t i1) {
+    EXPECT_EQ(x2[i2], x1[i1]) << ttb::dof_name(two, i2);
+    // the same kind of DOF: "car ", "rail" (after "left "/"right "), "slee", "ball", "moda"
+    EXPECT_NE(ttb::dof_name(two, i2).find(ttb::dof_name(one, i1).substr(0, 4)), std::string::npos);
+    ++hit[i2];
+  };
+  for (std::size_t c = 0; c < kCars; ++c) {
+    for (std::size_t d = 0; d < ttb::kDofsPerCar; ++d) expect(two.car_dof(c, d), one.car_dof(c, d));
+  }
+  for (std::size_t r = 0; r < 2; ++r) {
+    for (std::size_t j = 0; j < kRail; ++j) expect(two.rail_dof(r, j), one.rail_dof(0, j));
+    for (std::size_t b = 0; b < kBallast; ++b)
+      expect(two.ballast_block(r, b), one.ballast_block(0, b));
+  }
+  for (std::size_t s = 0; s < kSleepers; ++s) expect(two.sleeper_bounce(s), one.sleeper_bounce(s));
+  for (std::size_t m = 0; m < kModal; ++m) expect(two.modal.begin + m, one.modal.begin + m);
+  std::size_t zeros = 0;
+  for (std::size_t i = 0; i < two.n_dof; ++i) {
+    EXPECT_LE(hit[i], 1) << ttb::dof_name(two, i);
+    if (hit[i] == 0) {
+      EXPECT_EQ(x2[i], 0.0) << ttb::dof_name(two, i);
+      EXPECT_NE(ttb::dof_name(two, i).find(" roll"), std::string::npos) << ttb::dof_name(two, i);
+      ++zeros;
+    }
+  }
+  // The roll DOFs: 7 per car and one per sleeper.
+  EXPECT_EQ(zeros, 7 * kCars + kSleepers);
+  // Layouts of different tracks are refused.
+  const ttb::StateLayout other =
+      ttb::StateLayout::make(kCars, kRail + 2, kSleepers, kBallast, kModal, /*rails=*/2);
+  std::vector<double> x3(other.n_dof);
+  EXPECT_THROW(ttb::symmetric_state_to_two_rails(one, other, x1.data(), x3.data()),
+               std::invalid_argument);
+  EXPECT_THROW(ttb::symmetric_state_to_two_rails(two, two, x2.data(), x3.data()),
                std::invalid_argument);
 }
