@@ -100,7 +100,8 @@ inline TrackRange active_track(const ModelTables& T, double t) {
 // in the order of compute_accelerations (vehicle, rail, contact, foundation, deck), which
 // that rule relies on.
 
-/// Vehicle: gravity and suspension, M q̈ = M g − K q − C q̇ per car. Writes a of every car DOF.
+/// Vehicle: gravity and suspension, M q̈ = M g − K q − C q̇ per car. Writes a of every car DOF
+/// (with two rails also the roll rows, from the car's roll block).
 template <class V>
 inline void vehicle_forces(const ModelTables& T, const V* x, const V* v, V* a) {
   const double* im = T.inv_mass.data();
@@ -115,6 +116,19 @@ inline void vehicle_forces(const ModelTables& T, const V* x, const V* v, V* a) {
         f = f - x[o + k] * kr[k] - v[o + k] * cr[k];
       }
       a[o + r] = f * im[o + r];
+    }
+    if (T.layout.rails != 2) continue;  // set-up data, not lane data
+    // Roll rows of the 17-DOF car: no gravity, no coupling to the vertical DOFs (symmetric car).
+    constexpr std::size_t nr = CarTables::kRollBlockDofs;
+    const std::size_t orl = o + kDofsPerCar;
+    for (std::size_t r = 0; r < nr; ++r) {
+      V f(0.0);
+      const double* kr = &car.roll_stiffness[nr * r];
+      const double* cr = &car.roll_damping[nr * r];
+      for (std::size_t k = 0; k < nr; ++k) {
+        f = f - x[orl + k] * kr[k] - v[orl + k] * cr[k];
+      }
+      a[orl + r] = f * im[orl + r];
     }
   }
 }

@@ -119,6 +119,14 @@ struct CarTables {
       wheel_x{};                     ///< wheelset offsets from the centre, m (ahead +)
   double centre_x0 = 0.0;            ///< car centre position at t = 0, m
   double half_bogie_distance = 0.0;  ///< l_c, m
+  /// Two rails only (layout.rails = 2; zero and unused otherwise): the roll block of the
+  /// 17-DOF car (kernels/vehicle_roll.hpp), rows and columns kDofsPerCar.. of its K and C,
+  /// row-major kRollBlockDofs². The vertical–roll coupling of a laterally symmetric car is
+  /// exactly zero (fill_car_roll_tables, kernels/two_rails.hpp, checks it), so the vertical
+  /// rows above keep the one-rail arithmetic.
+  static constexpr std::size_t kRollBlockDofs = kRollDofsPerCar - kDofsPerCar;
+  std::array<double, kRollBlockDofs * kRollBlockDofs> roll_stiffness{};  ///< N m/rad
+  std::array<double, kRollBlockDofs * kRollBlockDofs> roll_damping{};    ///< N m s/rad
 };
 
 /// One bridge span as the step loop sees it.

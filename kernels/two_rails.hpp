@@ -6,11 +6,14 @@
 /// each sleeper take the one-rail model's values, every roll DOF is zero. This copies a state
 /// of the one-rail layout into the two-rail layout of the same track; it is exact (a copy),
 /// not an approximation, and it holds for any symmetric state (displacement or velocity).
+/// Also the roll block of a car's tables (fill_car_roll_tables).
 
 #include <cstddef>
 #include <stdexcept>
 
 #include "kernels/layout.hpp"
+#include "kernels/model.hpp"
+#include "kernels/vehicle_roll.hpp"
 
 namespace ttb {
 
@@ -47,6 +50,30 @@ inline void symmetric_state_to_two_rails(const StateLayout& one, const StateLayo
   }
   for (std::size_t m = 0; m < one.modal.count; ++m) {
     x2[two.modal.begin + m] = x1[one.modal.begin + m];
+  }
+}
+
+/// Copies the roll block (rows and columns kDofsPerCar..) of the 17-DOF car's K and C into
+/// ct.roll_stiffness, ct.roll_damping. The vertical rows of ct (the 10-DOF car) are used
+/// unchanged by the two-rail vehicle block, which is right only when the vertical–roll
+/// coupling is exactly zero (a laterally symmetric car, assemble_car_roll): anything else is
+/// refused with std::invalid_argument.
+inline void fill_car_roll_tables(const RollCarMatrices& m, CarTables& ct) {
+  constexpr std::size_t nv = kDofsPerCar, nr = CarTables::kRollBlockDofs;
+  for (std::size_t i = 0; i < nv + nr; ++i) {
+    for (std::size_t j = 0; j < nv + nr; ++j) {
+      const bool cross = (i < nv) != (j < nv);
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      if (cross && (m.stiffness(ii, jj) != 0.0 || m.damping(ii, jj) != 0.0)) {
+        throw std::invalid_argument(
+            "fill_car_roll_tables: the car couples bounce/pitch and roll (not laterally "
+            "symmetric); the two-rail vehicle block needs a symmetric car");
+      }
+      if (i >= nv && j >= nv) {
+        ct.roll_stiffness[nr * (i - nv) + (j - nv)] = m.stiffness(ii, jj);
+        ct.roll_damping[nr * (i - nv) + (j - nv)] = m.damping(ii, jj);
+      }
+    }
   }
 }
 
