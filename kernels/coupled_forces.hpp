@@ -183,6 +183,23 @@ inline void rail_forces(const ModelTables& T, const V* x, V* a, const TrackRange
 /// round-off at the 5th step, and still below 1e-15 from q = 0.5.
 inline constexpr int kContactNewtonSteps = 5;
 
+/// Hertz load (N) of one wheel whose approach to the rail (wheel minus rail minus
+/// irregularity, m) is delta0, with kf = G^{−3/2} and ck = c kf (contact_forces): the
+/// kContactNewtonSteps Newton steps on d + ck d^{3/2} = max(δ₀, 0), then P = kf d^{3/2}.
+template <class V>
+inline V wheel_hertz_load(const V& delta0, double kf, double ck) {
+  const V delta = ops::max(delta0, V(0.0));
+  V d = delta;
+  for (int it = 0; it < kContactNewtonSteps; ++it) {
+    const V sd = ops::sqrt(d);
+    d = d - (d + d * sd * ck - delta) / (sd * (1.5 * ck) + 1.0);
+  }
+  // A non-finite δ₀ must reach the state so that the health check flags the lane: max()
+  // maps NaN to 0 and the Newton steps turn +∞ into NaN, so add (δ₀ − δ₀) × 0, which is 0
+  // for finite δ₀ and NaN otherwise.
+  return hertz_force_scaled(d, kf) + (delta0 - delta0) * 0.0;
+}
+
 /// Wheel–rail contact (Hertz), the same Hermite shape functions (rail_stencil) for
 /// displacement and force. The rail under the wheel moves by the element's interpolated
 /// nodal motion z plus its local deflection c P under the wheel's own load (c =
@@ -206,21 +223,51 @@ inline void contact_forces(const ModelTables& T, const double* eta, double eta_x
     const V eta_w = detail::irregularity_at<V>(eta, eta_x0, eta_dx, xw) * r;
     const std::size_t wd = T.wheel_dof[k];
     const V delta0 = x[wd] - z_rail - eta_w;
-    const V delta = ops::max(delta0, V(0.0));
-    const double kf = T.wheel_hertz_factor[k], ck = st.local * kf;
-    V d = delta;
-    for (int it = 0; it < kContactNewtonSteps; ++it) {
-      const V sd = ops::sqrt(d);
-      d = d - (d + d * sd * ck - delta) / (sd * (1.5 * ck) + 1.0);
-    }
-    // A non-finite δ₀ must reach the state so that the health check flags the lane: max()
-    // maps NaN to 0 and the Newton steps turn +∞ into NaN, so add (δ₀ − δ₀) × 0, which is 0
-    // for finite δ₀ and NaN otherwise.
-    const V P = hertz_force_scaled(d, kf) + (delta0 - delta0) * 0.0;
+    const double kf = T.wheel_hertz_factor[k];
+    const V P = wheel_hertz_load(delta0, kf, st.local * kf);
     wheel_load[k] = P;
     a[wd] = a[wd] - P * (kRailsPerTrack * im[wd]);
     for (std::size_t j = 0; j < kRailStencilPoints; ++j)
       a[n0 + j] = a[n0 + j] + P * (st.w[j] * im[n0 + j]);
+  }
+}
+
+/// Two-rail contact (layout.rails = 2; docs/architecture.md "Two rails"; not yet called by
+/// compute_accelerations): per wheelset k and side r (0 = left at y = +b₀, 1 = right at
+/// y = −b₀), the contact point moves z_w + y φ_w, rail r's element (DOFs at
+/// layout.rail_dof(r, ·)) and η_r (rail r's lane-major array at eta + r·eta_rail_stride)
+/// give δ₀ and P_r as in contact_forces. Writes wheel_load[2k + r]; a_zw −= (P_L + P_R)/M_w,
+/// a_φw −= b₀ (P_L − P_R)/I_w; adds P_r to rail r's element. With equal rails, equal η and
+/// zero roll every number is contact_forces' bit for bit ((P + P)·m⁻¹ = P·(2 m⁻¹) exactly).
+template <class V>
+inline void contact_forces_two_rails(const ModelTables& T, const double* eta,
+                                     std::size_t eta_rail_stride, double eta_x0, double eta_dx,
+                                     double t, const V* x, V* a, V* wheel_load) {
+  const StateLayout& L = T.layout;
+  const double* im = T.inv_mass.data();
+  const double r = ramp(t, T.ramp_time);
+  for (std::size_t k = 0; k < T.n_wheels; ++k) {
+    const double xw = T.wheel_x0[k] + T.speed * t;
+    const RailStencil st = rail_stencil(T, xw);
+    const std::size_t wd = T.wheel_dof[k], wr = T.wheel_roll_dof[k];
+    const double b0 = T.wheel_contact_half_spacing[k];
+    const double kf = T.wheel_hertz_factor[k], ck = st.local * kf;
+    auto side_load = [&](std::size_t side) {  // 0 = left (y = +b₀), 1 = right (y = −b₀)
+      const double y = side == 0 ? b0 : -b0;
+      const std::size_t n0 = L.rail_dof(side, st.i0);
+      const V z_rail =
+          x[n0] * st.w[0] + x[n0 + 1] * st.w[1] + x[n0 + 2] * st.w[2] + x[n0 + 3] * st.w[3];
+      const V eta_w = irregularity_at<V>(eta + side * eta_rail_stride, eta_x0, eta_dx, xw) * r;
+      const V z_contact = x[wd] + x[wr] * y;
+      const V P = wheel_hertz_load(z_contact - z_rail - eta_w, kf, ck);
+      wheel_load[2 * k + side] = P;
+      for (std::size_t j = 0; j < kRailStencilPoints; ++j)
+        a[n0 + j] = a[n0 + j] + P * (st.w[j] * im[n0 + j]);
+      return P;
+    };
+    const V p_left = side_load(0), p_right = side_load(1);
+    a[wd] = a[wd] - (p_left + p_right) * im[wd];
+    a[wr] = a[wr] - (p_left - p_right) * (b0 * im[wr]);
   }
 }
 

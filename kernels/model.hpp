@@ -159,6 +159,10 @@ struct ModelTables {
   std::vector<std::size_t> wheel_dof;      ///< state index of each wheel's wheelset
   std::vector<std::size_t> wheel_car;      ///< car of each wheel
   std::vector<double> wheel_hertz_factor;  ///< G^{−3/2} per wheel, N/m^{3/2}
+  /// Two rails only (empty otherwise): each wheelset's roll DOF and b₀, half the distance of
+  /// its two contact points, m (contact_forces_two_rails).
+  std::vector<std::size_t> wheel_roll_dof;
+  std::vector<double> wheel_contact_half_spacing;
 
   // ---- rail (Hermite elements; DOFs of node i: w at 2i, φ = h w' at 2i + 1) ----
   double rail_x0 = 0.0;       ///< position of rail node 0, m
