@@ -150,6 +150,7 @@ void write_history(const fs::path& path, const HistoryRecorder& h, const CaseSet
   root.attribute("realisation", static_cast<std::int64_t>(a.realisation));
   root.attribute("seed", static_cast<std::int64_t>(study.seed));
   root.attribute("smooth", a.smooth ? "true" : "false");
+  root.attribute("rails", static_cast<std::int64_t>(study.model.rails));
   if (setup.has_measured_profile()) {
     root.attribute("profile", study.irregularity.profile);
     root.attribute("profile_use", study.irregularity.profile_use);
@@ -168,8 +169,10 @@ void write_history(const fs::path& path, const HistoryRecorder& h, const CaseSet
   };
   const Table tables[] = {
       {"wheel_x_m", h.wheel_x_m, h.n_wheels, "m",
-       "wheel positions (x = 0 at support 0), running order"},
-      {"wheel_load_N", h.wheel_load_N, h.n_wheels, "N", "raw Hertz wheel load, one rail"},
+       "wheel positions (x = 0 at support 0), running order (model.rails = 2: left and right "
+       "wheel of each wheelset, 2k and 2k + 1)"},
+      {"wheel_load_N", h.wheel_load_N, h.n_wheels, "N",
+       "raw Hertz wheel load; model.rails = 2: left and right wheel of each wheelset"},
       {"wheel_load_filtered_N", h.wheel_load_filtered_N, h.n_wheels, "N",
        "wheel load low-passed as for the wheel-load-reduction metric"},
       {"carbody_acc_m_s2", h.carbody_acc_m_s2, h.n_cars, "m/s^2",
@@ -189,7 +192,8 @@ void write_history(const fs::path& path, const HistoryRecorder& h, const CaseSet
   irr.write("x_m", x, {x.size()}, "m", "grid of the irregularity");
   irr.write(
       "eta_m", eta_lane0, {eta_lane0.size()}, "m",
-      "total irregularity the wheels ride (random + settlement), downward positive (rail lower)");
+      "total irregularity the wheels ride (random + settlement), downward positive (rail lower); "
+      "model.rails = 2: the left rail");
   const auto settle = setup.settlement_on_grid(0);
   irr.write("settlement_profile_m", settle, {settle.size()}, "m",
             "settlement-induced rail profile, downward positive");
@@ -202,10 +206,10 @@ PassageMetrics run_passage(const CaseSetup& setup, std::uint64_t realisation,
                            HistoryRecorder& history, std::vector<double>& eta_lane0) {
   constexpr std::size_t L = kLanes<V>;
   const CoupledModel& model = setup.model(0);
-  std::vector<double> eta(setup.eta_size(L));
+  std::vector<double> eta(setup.passage_eta_size(L));  // two rails: rail-major, left first
   EtaScratch scratch;
   const std::uint64_t ks[1] = {realisation};
-  setup.fill_eta(0, ks, L, eta, scratch);
+  setup.fill_passage_eta(0, ks, L, eta, scratch);
   eta_lane0.resize(setup.eta_points());
   for (std::size_t i = 0; i < eta_lane0.size(); ++i) eta_lane0[i] = eta[i * L];
   PassageWorkspace<V> ws(model);
@@ -289,6 +293,7 @@ void run(const RunArgs& a) {
   fmt::print("  {:<26} {:>24}  s ({})\n", "time_step",
              format_metric_value(setup.model(0).time_step(), false),
              setup.model(0).time_step_auto() ? "auto" : "as given");
+  fmt::print("  {:<26} {:>24}\n", "model.rails", single.model.rails);
   fmt::print("wrote {}/metrics.csv, history.h5, study_resolved.toml\n", a.out);
   if (m.status != LaneStatus::kOk)
     throw std::runtime_error(

@@ -85,7 +85,7 @@ std::string resume_command(const StudyArgs& a, const fs::path& out, const MpiCon
 }
 
 // The summary table, the throughput of this run and where the results are.
-void print_study_end(const StudyRun& run, double study_steps, const fs::path& out) {
+void print_study_end(const StudyRun& run, double study_steps, const fs::path& out, int rails) {
   const StudyResults& rows = run.results;
   std::size_t failed = 0;
   for (auto f : rows.failed_per_case) failed += f;
@@ -107,6 +107,9 @@ void print_study_end(const StudyRun& run, double study_steps, const fs::path& ou
                                   "two digits"
                                 : "solver.time_step_s as given");
   }
+  fmt::print("model.rails = {} ({})\n", rails,
+             rails == 2 ? "left and right rails, sleeper and car roll, a load per wheel"
+                        : "one rail for both, the vertical model");
   fmt::print("results in {}\n", out.string());
 }
 
@@ -154,7 +157,7 @@ int run_study_command(const StudyArgs& a, const MpiContext& mpi) {
     return interrupted_exit_code(run.signal);
   }
   if (!mpi.is_root()) return 0;
-  print_study_end(run, realisation_steps(setup, o.run.realisations), out);
+  print_study_end(run, realisation_steps(setup, o.run.realisations), out, study.model.rails);
   return 0;
 }
 

@@ -37,21 +37,29 @@ ttb::FoundationPreload dead_weight_seats(const ttb::CoupledModel& model, bool un
 }
 
 // Arg of BM_Passage: active track margin, m (-1 = the default, 0 = whole track); of
-// BM_PassageSeats: 0 = bonded ballast with seat forces reported, 1 = compression-only ballast.
+// BM_PassageSeats: 0 = bonded ballast with seat forces reported, 1 = compression-only ballast;
+// of BM_PassageRails: model.rails.
 // seats: -1 no seat data (bonded, no seat metrics), 0 bonded with seat forces, 1 unilateral.
+// rails: model.rails (2: the right rail gets the left one's profile minus a 0.5 mm cross-level
+// of 13 m wavelength).
 template <class V>
-void run_passages(benchmark::State& state, double margin, int seats_mode) {
+void run_passages(benchmark::State& state, double margin, int seats_mode, int rails = 1) {
   constexpr std::size_t L = ttb::kLanes<V>;
-  const ttb::CoupledModel model(bench_params(margin), 200.0 / 3.6);
+  ttb::ModelParams params = bench_params(margin);
+  params.rails = rails;
+  const ttb::CoupledModel model(params, 200.0 / 3.6);
   const double x0 = model.irregularity_x_min(), dx = 0.25;
   const std::size_t n = static_cast<std::size_t>((model.irregularity_x_max() - x0) / dx) + 2;
-  std::vector<double> eta(n * L);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t l = 0; l < L; ++l) {
-      const double x = x0 + static_cast<double>(i) * dx;
-      eta[i * L + l] = 1e-3 * (std::sin(2 * M_PI * x / 7.0 + static_cast<double>(l)) +
-                               std::sin(2 * M_PI * x / 31.0 + 2.0 * static_cast<double>(l)));
-    }
+  std::vector<double> eta(static_cast<std::size_t>(rails) * n * L);
+  for (std::size_t r = 0; r < static_cast<std::size_t>(rails); ++r)
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t l = 0; l < L; ++l) {
+        const double x = x0 + static_cast<double>(i) * dx;
+        eta[(r * n + i) * L + l] =
+            1e-3 * (std::sin(2 * M_PI * x / 7.0 + static_cast<double>(l)) +
+                    std::sin(2 * M_PI * x / 31.0 + 2.0 * static_cast<double>(l))) -
+            (r == 1 ? 0.5e-3 * std::sin(2 * M_PI * x / 13.0) : 0.0);
+      }
   ttb::PassageWorkspace<V> ws(model);
   std::vector<ttb::PassageMetrics> out(L);
   const bool with_seats = seats_mode >= 0;
@@ -79,6 +87,11 @@ void BM_PassageSeats(benchmark::State& state) {
   run_passages<V>(state, -1.0, static_cast<int>(state.range(0)));
 }
 
+template <class V>
+void BM_PassageRails(benchmark::State& state) {
+  run_passages<V>(state, -1.0, 1, static_cast<int>(state.range(0)));
+}
+
 BENCHMARK_TEMPLATE(BM_Passage, double)
     ->ArgName("margin")
     ->Arg(-1)
@@ -95,6 +108,13 @@ BENCHMARK_TEMPLATE(BM_PassageSeats, ttb::Batch)
     ->ArgName("unilateral")
     ->Arg(0)
     ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+// One rail against two (model.rails = 2, cross-level), the default window and unilateral seats
+// as in a settlement study: the cost ratio of the two-rail passage (docs/performance.md).
+BENCHMARK_TEMPLATE(BM_PassageRails, ttb::Batch)
+    ->ArgName("rails")
+    ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -346,7 +346,14 @@ void CaseSetup::rail_irregularity(std::uint64_t realisation, std::span<double> l
 void CaseSetup::fill_eta_rails(std::size_t settlement_index,
                                std::span<const std::uint64_t> realisations, std::size_t lanes,
                                std::span<double> eta, EtaScratch& scratch) const {
-  const std::span<const double> settle = settlement_eta_.at(settlement_index);
+  fill_eta_rails(settlement_eta_.at(settlement_index), realisations, lanes, eta, scratch);
+}
+
+void CaseSetup::fill_eta_rails(std::span<const double> settle,
+                               std::span<const std::uint64_t> realisations, std::size_t lanes,
+                               std::span<double> eta, EtaScratch& scratch) const {
+  if (settle.size() != eta_points_)
+    throw std::invalid_argument("fill_eta_rails: settlement profile size != eta_points()");
   if (realisations.empty() || realisations.size() > lanes || eta.size() != eta_rails_size(lanes))
     throw std::invalid_argument("fill_eta_rails: bad realisations/lanes/eta size");
   scratch.left_.resize(eta_points_);

@@ -60,8 +60,8 @@ class EtaScratch {
   irregularity::SampleGenerator::Workspace workspace_;
 };
 
-/// How many rails η is made for: one (the passage today) or two (left and right,
-/// docs/architecture.md "Two rails"; until model.rails exists only tests ask for two).
+/// How many rails η is made for: one or two (left and right, docs/architecture.md "Two
+/// rails"); a study's own is its model.rails.
 enum class RailCount { kOne = 1, kTwo = 2 };
 
 class CaseSetup {
@@ -74,7 +74,9 @@ class CaseSetup {
   /// settlement case and the (shared, immutable) sample generator. Throws InputError for a
   /// model the kernel refuses (e.g. an unstable time step) or a band the grid cannot hold,
   /// so callers construct it BEFORE creating any output.
-  explicit CaseSetup(const Study& study) : CaseSetup(study, RailCount::kOne) {}
+  /// η is made for the study's model.rails.
+  explicit CaseSetup(const Study& study)
+      : CaseSetup(study, study.model.rails == 2 ? RailCount::kTwo : RailCount::kOne) {}
   /// With RailCount::kTwo also the cross-level process (irregularity.cross_level: the
   /// family's cross-level spectrum, Philox stream irregularity::kCrossLevelStream; a PSD table
   /// has none, which is then an InputError naming irregularity.cross_level) for the two-rail
@@ -143,6 +145,27 @@ class CaseSetup {
   /// realisations.size() repeat lane 0. eta.size() == eta_rails_size(lanes).
   void fill_eta_rails(std::size_t settlement_index, std::span<const std::uint64_t> realisations,
                       std::size_t lanes, std::span<double> eta, EtaScratch& scratch) const;
+  /// The same with a given settlement profile on the grid (a realisation's own, as fill_eta).
+  void fill_eta_rails(std::span<const double> settle, std::span<const std::uint64_t> realisations,
+                      std::size_t lanes, std::span<double> eta, EtaScratch& scratch) const;
+
+  // ---- η for the passage of this set-up's rail count ----
+  /// eta_size (one rail) or eta_rails_size (two rails).
+  std::size_t passage_eta_size(std::size_t lanes) const {
+    return rails_ == RailCount::kTwo ? eta_rails_size(lanes) : eta_size(lanes);
+  }
+  /// fill_eta (one rail) or fill_eta_rails (two rails); eta.size() == passage_eta_size(lanes).
+  void fill_passage_eta(std::span<const double> settle, std::span<const std::uint64_t> realisations,
+                        std::size_t lanes, std::span<double> eta, EtaScratch& scratch) const {
+    if (rails_ == RailCount::kTwo)
+      fill_eta_rails(settle, realisations, lanes, eta, scratch);
+    else
+      fill_eta(settle, realisations, lanes, eta, scratch);
+  }
+  void fill_passage_eta(std::size_t settlement_index, std::span<const std::uint64_t> realisations,
+                        std::size_t lanes, std::span<double> eta, EtaScratch& scratch) const {
+    fill_passage_eta(settlement_on_grid(settlement_index), realisations, lanes, eta, scratch);
+  }
 
   // ---- measured geometry (irregularity.profile, irregularity.profile_use) ----
   //

@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "kernels/input_error.hpp"
 #include "kernels/ops.hpp"
 #include "kernels/passage.hpp"
 
@@ -81,6 +82,10 @@ void evaluate_points(const CaseSetup& setup, std::size_t i, std::size_t j,
                      std::span<const double> points, std::span<double> metrics,
                      std::span<unsigned char> failed) {
   const std::size_t n = failed.size();
+  if (setup.rail_count() == RailCount::kTwo)  // the points are the vertical sample's normals
+    throw InputError("model.rails", "2",
+                     "the point evaluation of the rare-event and sensitivity methods drives the "
+                     "one-rail model only; use model.rails = 1 there");
   if (points.size() != n * point_dimension(setup) ||
       metrics.size() != n * point_metric_columns(setup).size())
     throw std::invalid_argument("evaluate_points: sizes of points, metrics and failed disagree");

@@ -113,7 +113,7 @@ std::size_t run_batches(const CaseSetup& setup, const std::vector<BatchSpec>& ba
 #pragma omp parallel num_threads(opt.threads)
   {
     EtaScratch scratch;
-    std::vector<double> eta(setup.eta_size(L));
+    std::vector<double> eta(setup.passage_eta_size(L));  // two rails: rail-major
     std::vector<std::unique_ptr<PassageWorkspace<V>>> workspaces(setup.speed_count());
     std::vector<PassageMetrics> out(L);
     std::vector<std::uint64_t> ids(L);
@@ -135,13 +135,15 @@ std::size_t run_batches(const CaseSetup& setup, const std::vector<BatchSpec>& ba
         if (setup.has_random_parameters()) {
           own = setup.realisation_model(b.speed_index, b.settlement_index,
                                         setup.parameter_values(b.first_realisation));
-          setup.fill_eta(own.settlement_eta, std::span(ids.data(), b.count), L, eta, scratch);
+          setup.fill_passage_eta(own.settlement_eta, std::span(ids.data(), b.count), L, eta,
+                                 scratch);
         } else {
-          setup.fill_eta(b.settlement_index, std::span(ids.data(), b.count), L, eta, scratch);
+          setup.fill_passage_eta(b.settlement_index, std::span(ids.data(), b.count), L, eta,
+                                 scratch);
         }
         for (std::size_t l = 0; l < b.count; ++l) {
           if (!poison[ids[l]]) continue;
-          for (std::size_t i = 0; i < setup.eta_points(); ++i) {
+          for (std::size_t i = 0; i < eta.size() / L; ++i) {  // every rail
             eta[i * L + l] = std::numeric_limits<double>::quiet_NaN();
           }
         }

@@ -44,15 +44,23 @@ struct TrackRange {
   std::size_t r_lo = 0, r_hi = 0;  ///< rail DOFs (kRailDofsPerNode × the node range)
   std::size_t s_lo = 0, s_hi = 0;  ///< sleepers: exactly those whose rail node is in [r_lo, r_hi)
   std::size_t b_lo = 0, b_hi = 0;  ///< ballast blocks under those sleepers
-  /// The advanced parts of the rail, sleeper and ballast blocks of the state.
-  DofBlock rail(const StateLayout& L) const { return {L.rail.begin + r_lo, r_hi - r_lo}; }
-  DofBlock sleepers(const StateLayout& L) const { return {L.sleepers.begin + s_lo, s_hi - s_lo}; }
-  DofBlock ballast(const StateLayout& L) const { return {L.ballast.begin + b_lo, b_hi - b_lo}; }
+  /// The advanced parts of the rail, sleeper and ballast blocks of the state; with two rails
+  /// r = 1 gives the right rail, the sleepers' roll and the right rail's ballast blocks.
+  DofBlock rail(const StateLayout& L, std::size_t r = 0) const {
+    return {L.rail_dof(r, r_lo), r_hi - r_lo};
+  }
+  DofBlock sleepers(const StateLayout& L, std::size_t r = 0) const {
+    return {L.sleepers.begin + r * L.n_sleepers + s_lo, s_hi - s_lo};
+  }
+  DofBlock ballast(const StateLayout& L, std::size_t r = 0) const {
+    return {L.ballast_block(r, b_lo), b_hi - b_lo};
+  }
 };
 
 /// The whole track.
 inline TrackRange full_track(const ModelTables& T) {
-  return TrackRange{0, T.layout.rail.count, 0, T.layout.sleepers.count, 0, T.layout.ballast.count};
+  const StateLayout& L = T.layout;  // per rail: with two rails each range holds for both
+  return TrackRange{0, L.rail_dofs_per_rail, 0, L.n_sleepers, 0, L.ballast_per_rail};
 }
 
 /// The active track window at time t (s): rail nodes from T.active_margin behind the last
@@ -75,7 +83,7 @@ inline TrackRange active_track(const ModelTables& T, double t) {
   std::size_t r_hi = static_cast<std::size_t>(
       std::min(nr, std::ceil(node(T.wheel_x_lead0 + d + T.active_margin)) + 1.0));
   std::size_t s_lo = (r_lo + npb - 1) / npb;
-  std::size_t s_hi = std::min(T.layout.sleepers.count, (r_hi + npb - 1) / npb);
+  std::size_t s_hi = std::min(T.layout.n_sleepers, (r_hi + npb - 1) / npb);
   if (s_hi > T.bridge_sleeper_begin) {  // the bridge is reached: whole spans, and keep them
     for (const SpanTables& sp : T.spans)
       if (s_hi > sp.sleeper_begin && s_hi < sp.sleeper_end) s_hi = sp.sleeper_end;
@@ -88,7 +96,7 @@ inline TrackRange active_track(const ModelTables& T, double t) {
   r_lo = std::min(r_lo, npb * s_lo);
   if (s_hi > 0) r_hi = std::max(r_hi, std::min(T.rail_nodes, npb * (s_hi - 1) + 1));
   s_lo = (r_lo + npb - 1) / npb;
-  s_hi = std::min(T.layout.sleepers.count, (r_hi + npb - 1) / npb);
+  s_hi = std::min(T.layout.n_sleepers, (r_hi + npb - 1) / npb);
   return TrackRange{kRailDofsPerNode * r_lo,      kRailDofsPerNode * r_hi,     s_lo, s_hi,
                     T.track.ballast_before[s_lo], T.track.ballast_before[s_hi]};
 }
@@ -138,10 +146,12 @@ inline void vehicle_forces(const ModelTables& T, const V* x, const V* v, V* a) {
 /// (EI/h³ × the 4 × 4 matrix of track_elements.cpp, in (w, φ = h w')) at node i:
 ///   F_w = −EI/h³ (−12 w_{i−1} − 6 φ_{i−1} + 24 w_i − 12 w_{i+1} + 6 φ_{i+1})
 ///   F_φ = −EI/h³ (6 w_{i−1} + 2 φ_{i−1} + 8 φ_i − 6 w_{i+1} + 2 φ_{i+1})
-/// Writes a of the rail DOFs [win.r_lo, win.r_hi) (whole nodes).
+/// Writes a of the rail DOFs [win.r_lo, win.r_hi) (whole nodes) of the rail whose first DOF is
+/// rb (T.layout.rail_dof(r, 0); with two rails each rail is one such chain).
 template <class V>
-inline void rail_forces(const ModelTables& T, const V* x, V* a, const TrackRange& win) {
-  const std::size_t rb = T.layout.rail.begin, nn = T.rail_nodes;
+inline void rail_forces(const ModelTables& T, const V* x, V* a, const TrackRange& win,
+                        std::size_t rb) {
+  const std::size_t nn = T.rail_nodes;
   const double kw = T.rail_bending * T.inv_mass[rb];      // EI/h³ / m_w, 1/s²
   const double kp = T.rail_bending * T.inv_mass[rb + 1];  // EI/h³ / m_φ, 1/s²
   const V* u = x + rb;
@@ -174,6 +184,12 @@ inline void rail_forces(const ModelTables& T, const V* x, V* a, const TrackRange
     node(i, u[l], u[l + 1], u[r], u[r + 1]);
   }
   for (std::size_t i = m1; i < hi; ++i) edge(i);
+}
+
+/// The one-rail model's rail.
+template <class V>
+inline void rail_forces(const ModelTables& T, const V* x, V* a, const TrackRange& win) {
+  rail_forces<V>(T, x, a, win, T.layout.rail.begin);
 }
 
 /// Newton steps of the contact compression solve in contact_forces. From d = δ₀ the iteration
@@ -317,6 +333,77 @@ inline void foundation_forces(const ModelTables& T, const V* x, const V* v, V* a
   }
 }
 
+/// The seat law of rail r (two rails): the shared preload and offset of the rail-seat order
+/// r·n_sleepers + s (simulate_passage gives both rails' seats), totals written there too.
+template <class V>
+inline SeatForces<V> seats_of_rail(const SeatForces<V>& seats, std::size_t r, std::size_t n) {
+  SeatForces<V> out;
+  out.preload = seats.preload != nullptr ? seats.preload + r * n : nullptr;
+  out.offset = seats.offset != nullptr ? seats.offset + r * n : nullptr;
+  out.total = seats.total != nullptr ? seats.total + r * n : nullptr;
+  return out;
+}
+
+/// Two-rail foundation (layout.rails = 2; docs/architecture.md "Two rails"): per active sleeper
+/// s and side r (0 = left, seat at y = +a_s; 1 = right, y = −a_s) the seat point
+/// z_s + y φ_s carries rail r's pad f_r; on the embankment the ballast fb_r between the seat
+/// point and block (r, b), the subgrade under the block and the shear along each rail's blocks
+/// as foundation_forces. The sleeper (mass M_s = 2 half_sleeper_mass, roll inertia I_s) gets
+/// ((f_L − fb_L) + (f_R − fb_R))/M_s in bounce and a_s ((f_L − fb_L) − (f_R − fb_R))/I_s in
+/// roll; a bridge sleeper gets its pads here and its ballast from deck_forces_two_rails. With
+/// equal rails and zero roll every number is foundation_forces' ((f + f)·fl(1/(2m)) = f·fl(1/m)).
+template <class V>
+inline void foundation_forces_two_rails(const ModelTables& T, const V* x, const V* v, V* a,
+                                        const TrackRange& win, const SeatForces<V>& seats = {}) {
+  const StateLayout& L = T.layout;
+  const TrackElements& E = T.track;
+  const std::size_t ns = L.n_sleepers;
+  const double* im = T.inv_mass.data();
+  const double inv_mr = im[L.rail.begin];                        // 1/m_w (rail w DOF), 1/kg
+  const double inv_ms = ns > 0 ? im[L.sleeper_bounce(0)] : 0.0;  // 1/M_s, 1/kg
+  const double as_inv_is = ns > 0 ? T.seat_half_spacing * im[L.sleeper_roll(0)] : 0.0;  // a_s/I_s
+  const double inv_mb = L.ballast.count > 0 ? im[L.ballast.begin] : 0.0;  // 1/m_b, 1/kg
+  const SeatForces<V> side_seats[2] = {seats_of_rail(seats, 0, ns), seats_of_rail(seats, 1, ns)};
+  for (std::size_t s = win.s_lo; s < win.s_hi; ++s) {
+    const RailSeat& seat = E.seats[s];
+    const std::size_t q = L.sleeper_bounce(s), qr = L.sleeper_roll(s);
+    V net[2];  // pad minus ballast per side, N
+    for (std::size_t r = 0; r < 2; ++r) {
+      const double y = r == 0 ? T.seat_half_spacing : -T.seat_half_spacing;
+      const std::size_t n = L.rail_dof(r, seat.rail_node);
+      const V zs = x[q] + x[qr] * y, vs = v[q] + v[qr] * y;  // seat point, m and m/s
+      const V f = (x[n] - zs) * E.pad.k_n_m + (v[n] - vs) * E.pad.c_n_s_m;
+      a[n] = a[n] - f * inv_mr;
+      if (seat.ballast < 0) {  // the bridge (set-up data): deck_forces_two_rails adds ballast
+        net[r] = f;
+        continue;
+      }
+      const std::size_t g = L.ballast_block(r, static_cast<std::size_t>(seat.ballast));
+      const V fb = ballast_force<V>(zs - x[g], vs - v[g], E.ballast.k_n_m, E.ballast.c_n_s_m,
+                                    side_seats[r], s);
+      net[r] = f - fb;
+      a[g] = (fb - x[g] * E.subgrade.k_n_m - v[g] * E.subgrade.c_n_s_m) * inv_mb;
+    }
+    a[q] = (net[0] + net[1]) * inv_ms;
+    a[qr] = (net[0] - net[1]) * as_inv_is;
+  }
+  if (!E.shear_enabled) return;
+  for (std::size_t r = 0; r < 2; ++r) {
+    for (std::size_t e = 0; e + 1 < E.embankment_ranges.size(); e += 2) {
+      const std::size_t e0 = E.embankment_ranges[e], e1 = E.embankment_ranges[e + 1];
+      const std::size_t p0 = std::max(e0, win.b_lo > 0 ? win.b_lo - 1 : 0);
+      const std::size_t p1 = std::min(e1 > 0 ? e1 - 1 : 0, win.b_hi);
+      for (std::size_t b = p0; b < p1; ++b) {
+        const std::size_t g = L.ballast_block(r, b);
+        const V f =
+            ((x[g] - x[g + 1]) * E.shear.k_n_m + (v[g] - v[g + 1]) * E.shear.c_n_s_m) * inv_mb;
+        if (b >= win.b_lo) a[g] = a[g] - f;
+        if (b + 1 < win.b_hi) a[g + 1] = a[g + 1] + f;
+      }
+    }
+  }
+}
+
 /// The ballast elements sleeper ↔ deck of one span's active sleepers: each sleeper's force
 /// f = k (z_s − Σ q_j φ_j) + c (ż_s − Σ q̇_j φ_j) decelerates the sleeper and loads every mode
 /// with kRailsPerTrack · f · φ_j (both rails' seats on one deck). q, q̇ and the generalised
@@ -409,15 +496,74 @@ inline void deck_forces(const ModelTables& T, const V* x, const V* v, V* a, cons
   }
 }
 
+/// Two-rail deck (layout.rails = 2): the modes as deck_forces; each active bridge sleeper's
+/// two rail seats (seat points z_s ± a_s φ_s) each have a ballast element to the deck point
+/// below the sleeper, f_r = ballast_force(z_s + y_r φ_s − Σ q_j φ_j, …); the sleeper gets
+/// −(f_L + f_R)/M_s in bounce and −a_s (f_L − f_R)/I_s in roll, and every mode (f_L + f_R) φ_j:
+/// both seats sit at one deck point, bending only (no deck torsion, docs/model.md). With equal
+/// sides (f + f) = f · kRailsPerTrack exactly: deck_forces' numbers.
+template <class V>
+inline void deck_forces_two_rails(const ModelTables& T, const V* x, const V* v, V* a,
+                                  const TrackRange& win, const SeatForces<V>& seats = {}) {
+  const StateLayout& L = T.layout;
+  const std::size_t ns = L.n_sleepers;
+  const SpringDamper& ballast = T.track.ballast;
+  const double inv_ms = ns > 0 ? T.inv_mass[L.sleeper_bounce(0)] : 0.0;
+  const double as_inv_is = ns > 0 ? T.seat_half_spacing * T.inv_mass[L.sleeper_roll(0)] : 0.0;
+  const SeatForces<V> side_seats[2] = {seats_of_rail(seats, 0, ns), seats_of_rail(seats, 1, ns)};
+  for (const SpanTables& sp : T.spans) {
+    const std::size_t nm = static_cast<std::size_t>(sp.n_modes);
+    const V* q = x + sp.mode_begin;
+    const V* qd = v + sp.mode_begin;
+    V* Q = a + sp.mode_begin;  // modal mass 1: generalised force = acceleration
+    for (std::size_t j = 0; j < nm; ++j) {
+      const double w = sp.omega[j];
+      Q[j] = -(q[j] * (w * w) + qd[j] * (2.0 * sp.zeta[j] * w));
+    }
+    const std::size_t s0 = std::max(sp.sleeper_begin, win.s_lo);
+    const std::size_t s1 = std::min(sp.sleeper_end, win.s_hi);
+    for (std::size_t s = s0; s < s1; ++s) {
+      const double* phi = &sp.phi[(s - sp.sleeper_begin) * nm];
+      V zd(0.0), vd(0.0);
+      for (std::size_t j = 0; j < nm; ++j) {
+        zd = zd + q[j] * phi[j];
+        vd = vd + qd[j] * phi[j];
+      }
+      const std::size_t sq = L.sleeper_bounce(s), sr = L.sleeper_roll(s);
+      V f[2];
+      for (std::size_t r = 0; r < 2; ++r) {
+        const double y = r == 0 ? T.seat_half_spacing : -T.seat_half_spacing;
+        const V zs = x[sq] + x[sr] * y, vs = v[sq] + v[sr] * y;
+        f[r] = ballast_force<V>(zs - zd, vs - vd, ballast.k_n_m, ballast.c_n_s_m, side_seats[r], s);
+      }
+      const V f2 = f[0] + f[1];
+      a[sq] = a[sq] - f2 * inv_ms;
+      a[sr] = a[sr] - (f[0] - f[1]) * as_inv_is;
+      for (std::size_t j = 0; j < nm; ++j) Q[j] = Q[j] + f2 * phi[j];
+    }
+  }
+}
+
 /// a = M⁻¹ F(x, v, t); also the wheel loads P (N) and, with seats.total, the foundation force
 /// of every active sleeper (N). The force model of docs/model.md: the blocks above, in their
-/// order. seats: the ballast law (default: bonded, kernels/seat_contact.hpp).
+/// order. seats: the ballast law (default: bonded, kernels/seat_contact.hpp). Two rails
+/// (T.layout.rails = 2): rail r's η at eta + r·eta_rail_stride (doubles), wheel_load holds
+/// 2 × n_wheels loads (left 2k, right 2k + 1), seats index the rail seats r·n_sleepers + s.
 template <class V>
 inline void compute_accelerations(const ModelTables& T, const double* eta, double eta_x0,
                                   double eta_dx, double t, const V* x, const V* v, V* a,
                                   V* wheel_load, const TrackRange& win,
-                                  const SeatForces<V>& seats = {}) {
+                                  const SeatForces<V>& seats = {},
+                                  std::size_t eta_rail_stride = 0) {
   vehicle_forces<V>(T, x, v, a);
+  if (T.layout.rails == 2) {  // set-up data, not lane data
+    rail_forces<V>(T, x, a, win, T.layout.rail_dof(0, 0));
+    rail_forces<V>(T, x, a, win, T.layout.rail_dof(1, 0));
+    contact_forces_two_rails<V>(T, eta, eta_rail_stride, eta_x0, eta_dx, t, x, a, wheel_load);
+    foundation_forces_two_rails<V>(T, x, v, a, win, seats);
+    deck_forces_two_rails<V>(T, x, v, a, win, seats);
+    return;
+  }
   rail_forces<V>(T, x, a, win);
   contact_forces<V>(T, eta, eta_x0, eta_dx, t, x, a, wheel_load);
   foundation_forces<V>(T, x, v, a, win, seats);
@@ -428,8 +574,10 @@ inline void compute_accelerations(const ModelTables& T, const double* eta, doubl
 template <class V>
 inline void compute_accelerations(const ModelTables& T, const double* eta, double eta_x0,
                                   double eta_dx, double t, const V* x, const V* v, V* a,
-                                  V* wheel_load, const SeatForces<V>& seats = {}) {
-  compute_accelerations<V>(T, eta, eta_x0, eta_dx, t, x, v, a, wheel_load, full_track(T), seats);
+                                  V* wheel_load, const SeatForces<V>& seats = {},
+                                  std::size_t eta_rail_stride = 0) {
+  compute_accelerations<V>(T, eta, eta_x0, eta_dx, t, x, v, a, wheel_load, full_track(T), seats,
+                           eta_rail_stride);
 }
 
 }  // namespace detail

@@ -14,6 +14,7 @@
 #include "kernels/contact.hpp"
 #include "kernels/input_error.hpp"
 #include "kernels/model_setup.hpp"
+#include "kernels/two_rails.hpp"
 #include "kernels/vehicle.hpp"
 #include "kernels/zhai.hpp"
 
@@ -274,6 +275,54 @@ void set_masses(const TrackParams& tr, ModelTables& T) {
     T.inv_mass[L.ballast.begin + b] = 1.0 / tr.ballast_mass;
 }
 
+// The two-rail tables from the one-rail ones (docs/architecture.md "Two rails"): the layout
+// with rails = 2, the static state copied to both rails with zero roll (exact for the
+// symmetric static load: laterally symmetric cars on smooth, level track;
+// symmetric_state_to_two_rails), masses per DOF (sleeper bounce 1/M_s = ½ · 1/m_half exactly,
+// roll 1/I), the cars' roll blocks and the wheels' roll DOFs and b₀. roll: per car, the
+// 17-DOF matrices; b0: per car, m.
+void expand_to_two_rails(const ModelParams& p, const std::vector<RollCarMatrices>& roll,
+                         const std::vector<double>& b0, ModelTables& T) {
+  const StateLayout one = T.layout;
+  const StateLayout two = StateLayout::make(T.n_cars, one.rail_dofs_per_rail, one.n_sleepers,
+                                            one.ballast_per_rail, one.modal.count, 2);
+  std::vector<double> x2(two.n_dof, 0.0), im2(two.n_dof, 1.0), g2(two.vehicle.count, 0.0);
+  symmetric_state_to_two_rails(one, two, T.initial_x.data(), x2.data());
+  for (std::size_t c = 0; c < T.n_cars; ++c) {
+    for (std::size_t d = 0; d < kDofsPerCar; ++d) {
+      im2[two.car_dof(c, d)] = T.inv_mass[one.car_dof(c, d)];
+      g2[two.car_dof(c, d) - two.vehicle.begin] = T.gravity_force[one.car_dof(c, d)];
+    }
+    for (std::size_t d = kDofsPerCar; d < kRollDofsPerCar; ++d)
+      im2[two.car_dof(c, d)] = 1.0 / roll[c].mass[static_cast<Eigen::Index>(d)];
+    fill_car_roll_tables(roll[c], T.cars[c]);
+  }
+  for (std::size_t r = 0; r < 2; ++r) {
+    for (std::size_t j = 0; j < one.rail_dofs_per_rail; ++j)
+      im2[two.rail_dof(r, j)] = T.inv_mass[one.rail_dof(0, j)];
+    for (std::size_t b = 0; b < one.ballast_per_rail; ++b)
+      im2[two.ballast_block(r, b)] = T.inv_mass[one.ballast_block(0, b)];
+  }
+  for (std::size_t s = 0; s < one.n_sleepers; ++s) {
+    im2[two.sleeper_bounce(s)] = 0.5 * T.inv_mass[one.sleeper_bounce(s)];  // M_s = 2 m_half
+    im2[two.sleeper_roll(s)] = 1.0 / p.track.sleeper_roll_inertia;
+  }
+  T.wheel_dof.clear();
+  for (std::size_t c = 0; c < T.n_cars; ++c) {
+    for (std::size_t j = 0; j < kWheelsetsPerCar; ++j) {
+      T.wheel_dof.push_back(two.car_dof(c, wheelset_dof(j)));
+      T.wheel_roll_dof.push_back(two.car_dof(c, static_cast<std::size_t>(wheelset_roll(j))));
+      T.wheel_contact_half_spacing.push_back(b0[c]);
+    }
+  }
+  for (SpanTables& sp : T.spans) sp.mode_begin = sp.mode_begin - one.modal.begin + two.modal.begin;
+  T.seat_half_spacing = p.track.rail_seat_half_spacing;
+  T.layout = two;
+  T.initial_x = std::move(x2);
+  T.inv_mass = std::move(im2);
+  T.gravity_force = std::move(g2);
+}
+
 }  // namespace
 
 CoupledModel::CoupledModel(const ModelParams& params, double speed_m_s) : params_(params) {
@@ -307,6 +356,20 @@ CoupledModel::CoupledModel(const ModelParams& params, double speed_m_s) : params
   const Eigen::SparseMatrix<double> K = setup::track_stiffness_matrix(T);
   setup::solve_static_equilibrium(p, K, T);
   omega_max_ = setup::gershgorin_omega_max(T, K, setup::symmetric_masses(T));
+  if (p.rails == 2) {
+    std::vector<RollCarMatrices> roll;
+    std::vector<double> b0;
+    for (std::size_t c = 0; c < T.n_cars; ++c) {
+      const CarParams& cp = p.train.cars[c];
+      const CarRollParams rp = builtin_roll_params(cp, "train.cars[" + std::to_string(c) + "]");
+      roll.push_back(assemble_car_roll(cp, rp));
+      b0.push_back(rp.contact_half_spacing);
+    }
+    omega_max_ = std::max(omega_max_, setup::gershgorin_omega_max_antisymmetric(
+                                          T, K, roll, b0, p.track.rail_seat_half_spacing,
+                                          p.track.sleeper_roll_inertia));
+    expand_to_two_rails(p, roll, b0, T);
+  }
 
   const double limit = stable_time_step();
   time_step_auto_ = p.solver.time_step == kAutoTimeStep;

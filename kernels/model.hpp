@@ -163,6 +163,8 @@ struct ModelTables {
   /// its two contact points, m (contact_forces_two_rails).
   std::vector<std::size_t> wheel_roll_dof;
   std::vector<double> wheel_contact_half_spacing;
+  /// Two rails only: a_s, the rail seats' distance from the sleeper's centre line, m.
+  double seat_half_spacing = 0.0;
 
   // ---- rail (Hermite elements; DOFs of node i: w at 2i, φ = h w' at 2i + 1) ----
   double rail_x0 = 0.0;       ///< position of rail node 0, m

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "kernels/model.hpp"
+#include "kernels/vehicle_roll.hpp"
 
 namespace ttb::setup {
 
@@ -50,6 +51,19 @@ void solve_static_equilibrium(const ModelParams& p, const Eigen::SparseMatrix<do
 /// the static wheel load. K: the track_stiffness_matrix; m_sym: symmetric_masses(T).
 double gershgorin_omega_max(const ModelTables& T, const Eigen::SparseMatrix<double>& K,
                             const std::vector<double>& m_sym);
+
+/// Two rails: the same bound for the antisymmetric half of the two-rail system (left and right
+/// rails opposite, sleepers and wheelsets rolling, the cars' roll block), which together with
+/// the symmetric half (gershgorin_omega_max) holds every mode of a laterally symmetric
+/// two-rail model (the two halves decouple exactly). T: the one-rail tables before the
+/// two-rail expansion; roll: per car, the 17-DOF matrices (kernels/vehicle_roll.hpp);
+/// b0: the contact points' half distance per car, m; seat_half_spacing a_s (m) and
+/// sleeper_roll_inertia I_s (kg m²) of the track.
+double gershgorin_omega_max_antisymmetric(const ModelTables& T,
+                                          const Eigen::SparseMatrix<double>& K,
+                                          const std::vector<RollCarMatrices>& roll,
+                                          const std::vector<double>& b0, double seat_half_spacing,
+                                          double sleeper_roll_inertia);
 
 /// The load factor at which contact is linearised for the stability bound: dynamic loads
 /// rarely double, and k_H grows only as P^{1/3}. Dimensionless.

@@ -123,8 +123,17 @@ void solve_static_equilibrium(const ModelParams& p, const Eigen::SparseMatrix<do
   }
 }
 
-double gershgorin_omega_max(const ModelTables& T, const Eigen::SparseMatrix<double>& K,
-                            const std::vector<double>& m_sym) {
+namespace {
+
+// gershgorin_omega_max (roll null) or, with the cars' roll matrices, its antisymmetric twin:
+// the car rows from the roll block (the rows of φ_c, φ_t1, φ_t2, φ_wj are put at the car's
+// z_c, z_t1, z_t2, z_wj: the bound is a maximum over rows, and the wheelset's contact terms
+// below land on its own row). M^{-1/2} K M^{-1/2} does not change when a coordinate is scaled
+// (u = b φ), so the car rows in rad and the track/contact rows in seat-point metres may be
+// summed on one row.
+double gershgorin_bound(const ModelTables& T, const Eigen::SparseMatrix<double>& K,
+                        const std::vector<double>& m_sym,
+                        const std::vector<RollCarMatrices>* roll) {
   const std::size_t tb = T.layout.track_begin();
   std::vector<double> row(T.layout.n_dof, 0.0);
   for (int col = 0; col < K.outerSize(); ++col) {
@@ -134,11 +143,25 @@ double gershgorin_omega_max(const ModelTables& T, const Eigen::SparseMatrix<doub
       row[i] += std::fabs(it.value()) / std::sqrt(m_sym[i] * m_sym[j]);
     }
   }
-  for (std::size_t c = 0; c < T.n_cars; ++c)
+  for (std::size_t c = 0; c < T.n_cars && roll == nullptr; ++c)
     for (std::size_t i = 0; i < kDofsPerCar; ++i)
       for (std::size_t j = 0; j < kDofsPerCar; ++j)
         row[T.layout.car_dof(c, i)] += std::fabs(T.cars[c].stiffness[kDofsPerCar * i + j]) /
                                        std::sqrt(T.cars[c].mass[i] * T.cars[c].mass[j]);
+  for (std::size_t c = 0; roll != nullptr && c < T.n_cars; ++c) {
+    const RollCarMatrices& m = (*roll)[c];
+    constexpr std::size_t kRowOf[CarTables::kRollBlockDofs] = {
+        kCarbodyBounce,  bogie_bounce(0), bogie_bounce(1), wheelset_dof(0),
+        wheelset_dof(1), wheelset_dof(2), wheelset_dof(3)};
+    for (std::size_t i = 0; i < CarTables::kRollBlockDofs; ++i) {
+      const auto ii = static_cast<Eigen::Index>(kDofsPerCar + i);
+      for (std::size_t j = 0; j < CarTables::kRollBlockDofs; ++j) {
+        const auto jj = static_cast<Eigen::Index>(kDofsPerCar + j);
+        row[T.layout.car_dof(c, kRowOf[i])] +=
+            std::fabs(m.stiffness(ii, jj)) / std::sqrt(m.mass[ii] * m.mass[jj]);
+      }
+    }
+  }
   // Contact as an element e = [z_w: 1, rail DOFs: −N_a] of stiffness kRailsPerTrack k_H on the
   // symmetric rail (the local element flexibility in series only softens it, so k_H bounds),
   // maximised over the wheel position in an element (kPositions samples of one element, away
@@ -174,6 +197,38 @@ double gershgorin_omega_max(const ModelTables& T, const Eigen::SparseMatrix<doub
   for (std::size_t i = 0; i < T.layout.rail.count; ++i)
     row[T.layout.rail.begin + i] += rail_extra[i % kRailDofsPerNode];
   return std::sqrt(*std::max_element(row.begin(), row.end()));
+}
+
+}  // namespace
+
+double gershgorin_omega_max(const ModelTables& T, const Eigen::SparseMatrix<double>& K,
+                            const std::vector<double>& m_sym) {
+  return gershgorin_bound(T, K, m_sym, nullptr);
+}
+
+// The antisymmetric half in the symmetric form's coordinates (both rails' masses and springs
+// together, the right rail, its ballast blocks and the right seat point moving opposite to the
+// left): a sleeper rolling by φ moves its seat points by u = ±a_s φ, kinetic energy
+// ½ I_s φ̇² = ½ (I_s/a_s²) u̇², so its mass is I_s/a_s² where the symmetric form has 2 m_half;
+// a wheelset rolling by φ moves its contact points by ±b₀ φ: mass I_w/b₀² where the symmetric
+// form has M_w, on the same two Hertz springs. Rails and ballast blocks keep their masses,
+// every track spring its stiffness. The deck does not move (no torsion): a bridge seat's
+// ballast goes to fixed ground, so the symmetric K's sleeper–mode couplings only add to the
+// row sums (an upper bound still), and the modal rows bound nothing of this half.
+double gershgorin_omega_max_antisymmetric(const ModelTables& T,
+                                          const Eigen::SparseMatrix<double>& K,
+                                          const std::vector<RollCarMatrices>& roll,
+                                          const std::vector<double>& b0, double seat_half_spacing,
+                                          double sleeper_roll_inertia) {
+  std::vector<double> m = symmetric_masses(T);
+  const double ms = sleeper_roll_inertia / (seat_half_spacing * seat_half_spacing);
+  for (std::size_t s = 0; s < T.layout.sleepers.count; ++s) m[T.layout.sleepers.begin + s] = ms;
+  for (std::size_t k = 0; k < T.n_wheels; ++k) {
+    const std::size_t c = T.wheel_car[k], j = k % kWheelsetsPerCar;
+    const double iw = roll[c].mass[wheelset_roll(j)];
+    m[T.wheel_dof[k]] = iw / (b0[c] * b0[c]);
+  }
+  return gershgorin_bound(T, K, m, &roll);
 }
 
 }  // namespace ttb::setup

@@ -21,6 +21,14 @@ struct CheckedValue {
 
 void validate_model_params(const ModelParams& p, double speed) {
   require(speed > 0.0 && std::isfinite(speed), "speed", speed, "m/s", "must be > 0");
+  require(p.rails == 1 || p.rails == 2, "model.rails", p.rails, "", "must be 1 or 2");
+  if (p.rails == 2) {
+    require(p.track.rail_seat_half_spacing > 0.0 && std::isfinite(p.track.rail_seat_half_spacing),
+            "track.rail_seat_half_spacing_m", p.track.rail_seat_half_spacing, "m", "must be > 0");
+    require(p.track.sleeper_roll_inertia > 0.0 && std::isfinite(p.track.sleeper_roll_inertia),
+            "track.sleeper_roll_inertia_kg_m2", p.track.sleeper_roll_inertia, "kg m^2",
+            "must be > 0");
+  }
   const SolverParams& s = p.solver;
   require(s.time_step == kAutoTimeStep || (s.time_step > 0.0 && std::isfinite(s.time_step)),
           "solver.time_step", s.time_step, "s", "must be > 0 or \"auto\"");

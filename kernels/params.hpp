@@ -90,6 +90,13 @@ struct TrackParams {
   double ballast_shear_damping = 8.0e4;     ///< N s/m
   double subgrade_stiffness = 7.75e7;       ///< N/m per rail seat
   double subgrade_damping = 3.115e4;        ///< N s/m per rail seat
+  /// Two rails only (ModelParams::rails = 2): the rail seats' lateral distance from the track
+  /// centre line, m (half the 1.5 m seat spacing of a standard-gauge sleeper, 1435 mm gauge plus
+  /// the rail head; the contact points' b₀ is the cars'), and the whole sleeper's roll inertia
+  /// about its centre, kg m²: a uniform 2.6 m bar (Chinese type III sleeper length) of
+  /// 2 half_sleeper_mass = 251 kg, M L²/12 = 141.4 kg m² (docs/parameters.md).
+  double rail_seat_half_spacing = 0.75;
+  double sleeper_roll_inertia = 251.0 * 2.6 * 2.6 / 12.0;
 };
 
 /// One simply supported span (40 m PC box girder, indicative values, docs/parameters.md).
@@ -207,6 +214,9 @@ struct MetricParams {
 
 /// Everything the coupled model needs besides speed and irregularity.
 struct ModelParams {
+  /// Modelled rails: 1 (both rails identical, one modelled: the vertical model) or 2 (left and
+  /// right rails, sleeper roll, cars with roll; docs/model.md "Two rails").
+  int rails = 1;
   TrainParams train;
   TrackParams track;
   BridgeParams bridge;

@@ -18,17 +18,18 @@ void check_passage_inputs(const ModelTables& T, std::span<const double> eta, dou
                           std::span<PassageMetrics> out, const HistoryRecorder* history,
                           const FoundationPreload* seats) {
   constexpr std::size_t L = kLanes<V>;
-  if (seats != nullptr) {
-    const std::size_t n = T.layout.sleepers.count;
+  if (seats != nullptr) {  // one entry per sleeper: with two rails both rails' seats share it
+    const std::size_t n = T.layout.n_sleepers;
     if (seats->preload_n.size() != n || (seats->unilateral() && seats->offset_n.size() != n))
       throw std::invalid_argument("simulate_passage: seat preload sizes != sleeper count");
     if (!seats->initial_x.empty() && seats->initial_x.size() != T.layout.n_dof)
       throw std::invalid_argument("simulate_passage: seat initial state size != state size");
   }
   if (out.size() < L) throw std::invalid_argument("simulate_passage: out.size() < kLanes<V>");
-  if (!(eta_dx > 0.0) || eta.size() % L != 0 || eta.size() < 2 * L)
+  const std::size_t per_point = L * T.layout.rails;  // rail-major with two rails
+  if (!(eta_dx > 0.0) || eta.size() % per_point != 0 || eta.size() < 2 * per_point)
     throw std::invalid_argument("simulate_passage: bad irregularity array");
-  const std::size_t n_eta = eta.size() / L;
+  const std::size_t n_eta = eta.size() / per_point;
   if (eta_x0 > T.eta_x_min || eta_x0 + static_cast<double>(n_eta - 1) * eta_dx < T.eta_x_max)
     throw std::invalid_argument("simulate_passage: irregularity does not cover the run");
   if (ws.x.size() != T.layout.n_dof)
@@ -42,7 +43,7 @@ void check_passage_inputs(const ModelTables& T, std::span<const double> eta, dou
 std::size_t size_history(const ModelTables& T, HistoryRecorder& h) {
   const std::size_t every = static_cast<std::size_t>(std::max(1, h.every_steps));
   h.n_records = T.steps / every + 1;
-  h.n_wheels = T.n_wheels;
+  h.n_wheels = T.layout.rails * T.n_wheels;  // two rails: left 2k, right 2k + 1
   h.n_cars = T.n_cars;
   h.n_spans = T.spans.size();
   h.time_s.assign(h.n_records, 0.0);
@@ -64,13 +65,14 @@ void record_history(const ModelTables& T, const PassageWorkspace<V>& ws, std::si
   const V* x = ws.x.data();
   const V* a = ws.a.data();
   h.time_s[r] = t;
-  for (std::size_t k = 0; k < T.n_wheels; ++k) {
-    h.wheel_x_m[r * T.n_wheels + k] = T.wheel_x0[k] + T.speed * t;
+  const std::size_t nw = h.n_wheels, rails = T.layout.rails;
+  for (std::size_t k = 0; k < nw; ++k) {  // wheel k of wheelset k / rails
+    h.wheel_x_m[r * nw + k] = T.wheel_x0[k / rails] + T.speed * t;
     const double P = ops::lane(ws.wheel_load[k], ln);
-    h.wheel_load_N[r * T.n_wheels + k] = P;
-    h.wheel_load_filtered_N[r * T.n_wheels + k] =
-        T.wheel_static_load[k] + ops::lane(ws.metrics.filtered_load_change(k), ln);
-    h.contact[r * T.n_wheels + k] = P > 0.0 ? 1 : 0;
+    h.wheel_load_N[r * nw + k] = P;
+    h.wheel_load_filtered_N[r * nw + k] =
+        T.wheel_static_load[k / rails] + ops::lane(ws.metrics.filtered_load_change(k), ln);
+    h.contact[r * nw + k] = P > 0.0 ? 1 : 0;
   }
   for (std::size_t c = 0; c < T.n_cars; ++c)
     h.carbody_acc_m_s2[r * T.n_cars + c] = ops::lane(a[T.layout.car_dof(c, kCarbodyBounce)], ln);
@@ -97,11 +99,29 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
   const StateLayout& L = T.layout;
   check_passage_inputs(T, eta_lane_major, eta_x0, eta_dx, ws, out, history, seats);
   detail::SeatForces<V> seat_law;  // all null: bonded ballast
+  if (seats != nullptr && L.rails == 2) {
+    // The rail seats r·n_sleepers + s of both rails: the same settled static state under both
+    // (the settlement profile is the same on both rails). ws.rail_seats has its capacity after
+    // the first passage of a workspace.
+    const std::size_t n = L.n_sleepers;
+    ws.rail_seats.preload_n.resize(2 * n);
+    ws.rail_seats.offset_n.resize(seats->unilateral() ? 2 * n : 0);
+    for (std::size_t r = 0; r < 2; ++r) {
+      std::copy(seats->preload_n.begin(), seats->preload_n.end(),
+                ws.rail_seats.preload_n.begin() + static_cast<std::ptrdiff_t>(r * n));
+      if (seats->unilateral())
+        std::copy(seats->offset_n.begin(), seats->offset_n.end(),
+                  ws.rail_seats.offset_n.begin() + static_cast<std::ptrdiff_t>(r * n));
+    }
+    seats = &ws.rail_seats;
+  }
   if (seats != nullptr) {
     seat_law.preload = seats->preload_n.data();
     seat_law.offset = seats->unilateral() ? seats->offset_n.data() : nullptr;
     seat_law.total = ws.seat_force.data();
   }
+  // Rail r's η starts at eta + r·eta_stride (two rails, rail-major).
+  const std::size_t eta_stride = eta_lane_major.size() / L.rails;
   V* x = ws.x.data();
   V* v = ws.v.data();
   ZhaiStepper<V>& stepper = ws.stepper;
@@ -122,7 +142,8 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
     v[i] = V(0.0);
   }
   stepper.start();
-  detail::compute_accelerations<V>(T, eta, eta_x0, eta_dx, 0.0, x, v, ws.a.data(), P, seat_law);
+  detail::compute_accelerations<V>(T, eta, eta_x0, eta_dx, 0.0, x, v, ws.a.data(), P, seat_law,
+                                   eta_stride);
   std::copy(ws.a.begin(), ws.a.end(), ws.a_initial.begin());
   ws.metrics.reset(T, x, seats);
   ws.metrics.update(T, 0, x, ws.a.data(), P);
@@ -149,9 +170,11 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
     // The same window for the update to t and the forces at t.
     const detail::TrackRange w = detail::active_track(T, t);
     assert(w.r_lo >= entered.r_lo && w.s_lo >= entered.s_lo && w.b_lo >= entered.b_lo);
-    restore_entering(L.rail.begin, std::max(entered.r_hi, w.r_lo), w.r_hi);
-    restore_entering(L.sleepers.begin, std::max(entered.s_hi, w.s_lo), w.s_hi);
-    restore_entering(L.ballast.begin, std::max(entered.b_hi, w.b_lo), w.b_hi);
+    for (std::size_t r = 0; r < L.rails; ++r) {  // two rails: each rail, sleeper roll
+      restore_entering(L.rail_dof(r, 0), std::max(entered.r_hi, w.r_lo), w.r_hi);
+      restore_entering(L.sleepers.begin + r * L.n_sleepers, std::max(entered.s_hi, w.s_lo), w.s_hi);
+      restore_entering(L.ballast_block(r, 0), std::max(entered.b_hi, w.b_lo), w.b_hi);
+    }
     entered.r_hi = std::max(entered.r_hi, w.r_hi);
     entered.s_hi = std::max(entered.s_hi, w.s_hi);
     entered.b_hi = std::max(entered.b_hi, w.b_hi);
@@ -160,15 +183,20 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
     entered.b_lo = w.b_lo;
     const V* a = ws.a.data();
     stepper.advance_keep_history(x, v, a, L.vehicle, T.dt);
-    stepper.advance_keep_history(x, v, a, w.rail(L), T.dt);
-    stepper.advance_keep_history(x, v, a, w.sleepers(L), T.dt);
-    stepper.advance_keep_history(x, v, a, w.ballast(L), T.dt);
+    for (std::size_t r = 0; r < L.rails; ++r) {  // the one-rail blocks, then the right rail's
+      stepper.advance_keep_history(x, v, a, w.rail(L, r), T.dt);
+      stepper.advance_keep_history(x, v, a, w.sleepers(L, r), T.dt);
+      stepper.advance_keep_history(x, v, a, w.ballast(L, r), T.dt);
+    }
     stepper.advance_keep_history(x, v, a, L.modal, T.dt);  // bridge modes: always
     stepper.end_step_swap(ws.a);  // ws.a now holds A_{n−1}: overwritten below for every DOF
     V* a_new = ws.a.data();
-    detail::compute_accelerations<V>(T, eta, eta_x0, eta_dx, t, x, v, a_new, P, w, seat_law);
+    detail::compute_accelerations<V>(T, eta, eta_x0, eta_dx, t, x, v, a_new, P, w, seat_law,
+                                     eta_stride);
     ws.metrics.update(T, step, x, a_new, P);
-    if (seats != nullptr) ws.metrics.update_seats(T, step, ws.seat_force.data(), w.s_lo, w.s_hi);
+    for (std::size_t r = 0; seats != nullptr && r < L.rails; ++r)  // rail seats r·n + s
+      ws.metrics.update_seats(T, step, ws.seat_force.data(), r * L.n_sleepers + w.s_lo,
+                              r * L.n_sleepers + w.s_hi);
     record(step, t);
     if (step % health_every == 0 || step == T.steps) {
       ws.metrics.check_health(T, step, x, v, a_new, stepper.a_prev());

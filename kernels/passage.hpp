@@ -40,7 +40,8 @@ struct HistoryRecorder {
   std::size_t lane = 0;  ///< which lane of the batch, < kLanes<V>
   // ---- outputs (row-major: record × item) ----
   std::size_t n_records = 0, n_wheels = 0, n_cars = 0, n_spans = 0;
-  std::vector<double> time_s;                 ///< n_records, s
+  std::vector<double> time_s;  ///< n_records, s
+  /// n_wheels: one per wheelset (one rail) or two (model.rails = 2: left 2k, right 2k + 1)
   std::vector<double> wheel_x_m;              ///< n_records × n_wheels, wheel positions, m
   std::vector<double> wheel_load_N;           ///< n_records × n_wheels, raw Hertz force, N
   std::vector<double> wheel_load_filtered_N;  ///< same, low-passed as for the metric, N
@@ -59,21 +60,27 @@ class PassageWorkspace {
         v(model.n_dof()),
         a(model.n_dof()),
         stepper(model.n_dof()),
-        wheel_load(model.n_wheels()),
+        wheel_load(model.tables().layout.rails * model.n_wheels()),
         metrics(model),
         a_initial(model.n_dof()),
         seat_force(model.tables().layout.sleepers.count) {}
 
-  std::vector<V> x, v, a;        ///< state (m, m/s, m/s²; rad… for pitch, modal units)
-  ZhaiStepper<V> stepper;        ///< the integrator and its history (A_{n−1})
-  std::vector<V> wheel_load;     ///< current Hertz force per wheel, N
+  std::vector<V> x, v, a;  ///< state (m, m/s, m/s²; rad… for pitch, modal units)
+  ZhaiStepper<V> stepper;  ///< the integrator and its history (A_{n−1})
+  /// Current Hertz force per wheel, N: one per wheelset (one rail), or 2 per wheelset with two
+  /// rails (left 2k, right 2k + 1 of wheelset k).
+  std::vector<V> wheel_load;
   MetricAccumulator<V> metrics;  ///< filters, peaks, Sperling records, lane health
   /// A at t = 0 (m/s², …): what a track DOF entering the active window starts from (its lanes
   /// zeroed where a lane has failed, as the health check zeroes a).
   std::vector<V> a_initial;
-  /// Foundation force per sleeper at the current step, N, compression positive (written for the
-  /// active sleepers when simulate_passage is given a FoundationPreload).
+  /// Foundation force per sleeper (two rails: per rail seat r·n_sleepers + s) at the current
+  /// step, N, compression positive (written for the active sleepers when simulate_passage is
+  /// given a FoundationPreload).
   std::vector<V> seat_force;
+  /// Two rails: the caller's per-sleeper FoundationPreload for the rail seats of both rails
+  /// (r·n_sleepers + s), filled by simulate_passage.
+  FoundationPreload rail_seats;
 };
 
 /// Runs one passage of `model` for kLanes<V> realisations at once.
@@ -82,7 +89,9 @@ class PassageWorkspace {
 /// displacements), eta[i * kLanes<V> + lane] at x_i = eta_x0 + i·eta_dx (m); it must cover
 /// [model.irregularity_x_min(), model.irregularity_x_max()] (throws std::invalid_argument
 /// before the loop otherwise — a caller bug, not a user error). η is random irregularity plus
-/// settlement profile; it is faded in over solver.irregularity_ramp_m of travel.
+/// settlement profile; it is faded in over solver.irregularity_ramp_m of travel. Two rails
+/// (model.tables().layout.rails = 2): rail-major, eta[(r·points + i)·kLanes<V> + lane], r = 0
+/// left, 1 right (CaseSetup::fill_eta_rails).
 /// out: kLanes<V> metrics, one per lane (sized by the caller). history: optional, one lane.
 /// seats: the static state of the settled track's rail seats (one entry per sleeper, the same
 /// for every lane; kernels/seat_contact.hpp): with offsets, the ballast is compression-only

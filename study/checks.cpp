@@ -18,6 +18,7 @@
 #include "kernels/input_error.hpp"
 #include "kernels/settlement.hpp"
 #include "kernels/vehicle.hpp"
+#include "kernels/vehicle_roll.hpp"
 #include "study/text.hpp"
 
 namespace ttb {
@@ -111,6 +112,11 @@ void validate_histograms(const Study& s) {
 }
 
 void validate_model(const ModelParams& m, const SettlementConfig& st) {
+  if (m.rails != 1 && m.rails != 2)
+    throw InputError("model.rails", std::to_string(m.rails), "must be 1 or 2");
+  if (m.rails == 2) {  // the roll data of every car (kernels/vehicle_roll.hpp)
+    for (const CarParams& car : m.train.cars) builtin_roll_params(car, "train.consist");
+  }
   const int order = m.metrics.filter_order;
   if (order != 2 && order != 4 && order != 6 && order != 8)
     throw InputError("metrics.filter_order", std::to_string(order), "must be 2, 4, 6 or 8");

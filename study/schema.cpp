@@ -181,6 +181,10 @@ void visit_track(IO& io, TrackParams& t) {
             "subgrade per rail seat (embankment)");
   io.number("subgrade_damping_ns_per_m", t.subgrade_damping, "N s/m", Domain::kNonNegative,
             "subgrade per rail seat (embankment)");
+  io.number("rail_seat_half_spacing_m", t.rail_seat_half_spacing, "m", Domain::kPositive,
+            "a_s, rail seat to the sleeper's centre line (model.rails = 2)");
+  io.number("sleeper_roll_inertia_kg_m2", t.sleeper_roll_inertia, "kg m²", Domain::kPositive,
+            "I_s, whole sleeper in roll about its centre (model.rails = 2)");
 }
 
 // bridge.spans[i].damping_ratio: one ratio, a list per mode, or a Rayleigh table
@@ -658,6 +662,12 @@ void visit_study(IO& io, Study& s) {
              "random realisations per (speed, settlement) case; with [statistics.precision] "
              "the most a case may run (its budget)");
   io.seed("seed", s.seed, "study seed of the counter-based generator (Philox)");
+  io.table("model", "", [&](auto& sub) {
+    sub.integer("rails", s.model.rails, "", Domain::kPositive,
+                "modelled rails: 1 (both rails identical, one modelled: the vertical model) or 2 "
+                "(left and right rails on their own seats, sleeper roll, cars with roll, a wheel "
+                "load per wheel; docs/model.md \"Two rails\")");
+  });
   io.table("train", "", [&](auto& sub) { visit_train(sub, s.model.train); });
   io.table("track", "", [&](auto& sub) { visit_track(sub, s.model.track); });
   io.table("bridge", "", [&](auto& sub) { visit_bridge(sub, s.model.bridge); });
