@@ -13,6 +13,7 @@
 #include "irregularity/spectrum.hpp"
 #include "kernels/input_error.hpp"
 #include "kernels/seat_statics.hpp"
+#include "kernels/two_rails.hpp"
 
 namespace ttb {
 
@@ -202,7 +203,23 @@ std::vector<double> CaseSetup::settlement_grid(
     for (std::size_t i = 0; i < seats->offset_n.size(); ++i)
       seats->offset_n[i] = seats->preload_n[i] - k * with_seats->gap()[i];
     // The train at rest on that track under the same law (empty: the bonded start is it).
-    seats->initial_x = solve_seated_statics(model, *seats).x;
+    if (model.tables().layout.rails == 2) {
+      // Laterally symmetric cars on a track that settles without twist: the seated statics
+      // is symmetric, the one-rail model's on both rails with zero roll (exact;
+      // kernels/two_rails.hpp).
+      ModelParams p1 = model.params();
+      p1.rails = 1;
+      const CoupledModel one(p1, model.speed());
+      const std::vector<double> x1 = solve_seated_statics(one, *seats).x;
+      seats->initial_x.clear();
+      if (!x1.empty()) {
+        seats->initial_x.assign(model.n_dof(), 0.0);
+        symmetric_state_to_two_rails(one.tables().layout, model.tables().layout, x1.data(),
+                                     seats->initial_x.data());
+      }
+    } else {
+      seats->initial_x = solve_seated_statics(model, *seats).x;
+    }
   }
   if (!any) return on_grid;
   solved->sample(eta_x0_, eta_dx_, on_grid);

@@ -113,6 +113,7 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
         std::copy(seats->offset_n.begin(), seats->offset_n.end(),
                   ws.rail_seats.offset_n.begin() + static_cast<std::ptrdiff_t>(r * n));
     }
+    ws.rail_seats.initial_x = seats->initial_x;  // the two-rail state (CaseSetup), or empty
     seats = &ws.rail_seats;
   }
   if (seats != nullptr) {
