@@ -47,6 +47,8 @@ struct SettlementArgs {
   std::optional<double> dx;                      // m
   std::optional<double> approach;                // m
   std::optional<double> slab;                    // m, approach slab at each abutment
+  std::optional<double> transition_length;       // m, graded foundation at each abutment
+  std::optional<double> transition_factor;       // -, its stiffness factor at the abutment
   std::optional<double> gap;                     // m
   std::optional<double> pad, ballast, subgrade;  // N/m per rail seat
   int elements_per_bay = ti::SettlementOptions{}.elements_per_sleeper_bay;
@@ -139,6 +141,18 @@ void run_settlement(const SettlementArgs& a, const CLI::App& sub) {
             "--approach-slab", *a.slab, "m",
             fmt::format("must be >= 0 and below the approach length {} m", bridge.approach_length));
     bridge.approach_slab_length = *a.slab;
+  }
+  if (a.transition_length) {
+    require(std::isfinite(*a.transition_length) && *a.transition_length >= 0.0 &&
+                *a.transition_length < bridge.approach_length,
+            "--transition-length", *a.transition_length, "m",
+            fmt::format("must be >= 0 and below the approach length {} m", bridge.approach_length));
+    bridge.transition_length = *a.transition_length;
+  }
+  if (a.transition_factor) {
+    require(std::isfinite(*a.transition_factor) && *a.transition_factor > 0.0,
+            "--transition-factor", *a.transition_factor, "", "must be a finite number > 0");
+    bridge.transition_stiffness_factor = *a.transition_factor;
   }
   if (a.gap) {
     require(std::isfinite(*a.gap) && *a.gap >= 0.0, "--gap", *a.gap, "m", "must be >= 0");
@@ -290,6 +304,12 @@ void register_settlement_command(CLI::App& app) {
   sub->add_option("--approach-slab", args->slab,
                   "transition zone: rigid approach slab at each abutment, m (default 0: none, "
                   "or the study's bridge.approach_slab_length_m)");
+  sub->add_option("--transition-length", args->transition_length,
+                  "transition zone: graded foundation over this length at each abutment, m "
+                  "(default 0: none, or the study's bridge.transition_length_m)");
+  sub->add_option("--transition-factor", args->transition_factor,
+                  "ballast and subgrade stiffness at the abutment over the embankment's in that "
+                  "zone (default 1, or the study's bridge.transition_stiffness_factor)");
   sub->add_option("--gap", args->gap, "gap between span ends at a pier, m (default 0)");
   sub->add_option("--pad-stiffness", args->pad, "pad stiffness per rail seat, N/m");
   sub->add_option("--ballast-stiffness", args->ballast, "ballast stiffness per rail seat, N/m");

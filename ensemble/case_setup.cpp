@@ -198,10 +198,12 @@ std::vector<double> CaseSetup::settlement_grid(
   seats->preload_n = with_seats->seat_force();
   seats->offset_n.clear();
   if (options.model == ti::SupportModel::kUnilateral) {
-    const double k = model.tables().track.ballast.k_n_m;  // N/m per rail seat
+    const auto& rail_seats = model.tables().track.seats;
     seats->offset_n.resize(seats->preload_n.size());
-    for (std::size_t i = 0; i < seats->offset_n.size(); ++i)
+    for (std::size_t i = 0; i < seats->offset_n.size(); ++i) {
+      const double k = rail_seats[i].ballast_element.k_n_m;  // N/m per rail seat (graded)
       seats->offset_n[i] = seats->preload_n[i] - k * with_seats->gap()[i];
+    }
     // The train at rest on that track under the same law (empty: the bonded start is it).
     if (model.tables().layout.rails == 2) {
       // Laterally symmetric cars on a track that settles without twist: the seated statics

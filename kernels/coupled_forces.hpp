@@ -290,7 +290,9 @@ inline void contact_forces_two_rails(const ModelTables& T, const double* eta,
 /// Foundation, from the element table T.track: pads (rail seat ↔ sleeper) at every active
 /// sleeper; on the embankment ballast (sleeper ↔ block), subgrade (block ↔ ground) and the
 /// optional shear between blocks. Writes a of the active sleepers and ballast blocks (bridge
-/// sleepers get their ballast from deck_forces). The ballast follows ballast_force (bonded, or
+/// sleepers get their ballast from deck_forces). Ballast and subgrade are each seat's own
+/// elements (RailSeat::ballast_element, ::subgrade_element: graded in a transition zone). The
+/// ballast follows ballast_force (bonded, or
 /// compression-only with the settled track's static gap: kernels/seat_contact.hpp).
 template <class V>
 inline void foundation_forces(const ModelTables& T, const V* x, const V* v, V* a,
@@ -312,10 +314,10 @@ inline void foundation_forces(const ModelTables& T, const V* x, const V* v, V* a
       continue;
     }
     const std::size_t g = bb + static_cast<std::size_t>(seat.ballast);
-    const V fb =
-        ballast_force<V>(x[q] - x[g], v[q] - v[g], E.ballast.k_n_m, E.ballast.c_n_s_m, seats, s);
+    const SpringDamper &kb = seat.ballast_element, &ks = seat.subgrade_element;
+    const V fb = ballast_force<V>(x[q] - x[g], v[q] - v[g], kb.k_n_m, kb.c_n_s_m, seats, s);
     a[q] = (f - fb) * inv_ms;
-    a[g] = (fb - x[g] * E.subgrade.k_n_m - v[g] * E.subgrade.c_n_s_m) * inv_mb;
+    a[g] = (fb - x[g] * ks.k_n_m - v[g] * ks.c_n_s_m) * inv_mb;
   }
   if (!E.shear_enabled) return;
   for (std::size_t e = 0; e + 1 < E.embankment_ranges.size(); e += 2) {
@@ -379,10 +381,10 @@ inline void foundation_forces_two_rails(const ModelTables& T, const V* x, const 
         continue;
       }
       const std::size_t g = L.ballast_block(r, static_cast<std::size_t>(seat.ballast));
-      const V fb = ballast_force<V>(zs - x[g], vs - v[g], E.ballast.k_n_m, E.ballast.c_n_s_m,
-                                    side_seats[r], s);
+      const SpringDamper &kb = seat.ballast_element, &ks = seat.subgrade_element;
+      const V fb = ballast_force<V>(zs - x[g], vs - v[g], kb.k_n_m, kb.c_n_s_m, side_seats[r], s);
       net[r] = f - fb;
-      a[g] = (fb - x[g] * E.subgrade.k_n_m - v[g] * E.subgrade.c_n_s_m) * inv_mb;
+      a[g] = (fb - x[g] * ks.k_n_m - v[g] * ks.c_n_s_m) * inv_mb;
     }
     a[q] = (net[0] + net[1]) * inv_ms;
     a[qr] = (net[0] - net[1]) * as_inv_is;

@@ -14,6 +14,7 @@
 #include "kernels/contact.hpp"
 #include "kernels/input_error.hpp"
 #include "kernels/model_setup.hpp"
+#include "kernels/track.hpp"
 #include "kernels/two_rails.hpp"
 #include "kernels/vehicle.hpp"
 #include "kernels/zhai.hpp"
@@ -179,8 +180,11 @@ int sleeper_span_at(const BridgeModes& bridge, double xs) {
 }
 
 // The track's element table: sleepers on the bridge (0 ≤ x ≤ bridge end) rest on a span, the
-// others on ballast blocks. Returns the span of each sleeper (−1 off the bridge).
-std::vector<int> set_rail_seats(const BridgeModes& bridge, const TrackGrid& g, ModelTables& T) {
+// others on ballast blocks, with the nominal ballast and subgrade scaled by the transition
+// factor of their position (k and c; bridge seats keep the nominal ballast). Returns the span of
+// each sleeper (−1 off the bridge).
+std::vector<int> set_rail_seats(const BridgeParams& bp, const BridgeModes& bridge,
+                                const TrackGrid& g, ModelTables& T) {
   constexpr double kTolerance = 1e-9;  // m, far below the sleeper spacing, above round-off
   TrackElements& E = T.track;
   const std::size_t npb = static_cast<std::size_t>(T.nodes_per_bay);
@@ -193,6 +197,9 @@ std::vector<int> set_rail_seats(const BridgeModes& bridge, const TrackGrid& g, M
     E.seats[s].rail_node = kRailDofsPerNode * npb * s;
     const bool on_bridge =
         xs >= -kTolerance && xs <= T.bridge_end + kTolerance && !bridge.spans.empty();
+    const double f = on_bridge ? 1.0 : transition_factor(bp, T.bridge_end, xs);
+    E.seats[s].ballast_element = {f * E.ballast.k_n_m, f * E.ballast.c_n_s_m};
+    E.seats[s].subgrade_element = {f * E.subgrade.k_n_m, f * E.subgrade.c_n_s_m};
     if (on_bridge) {
       sleeper_span[s] = sleeper_span_at(bridge, xs);
       if (prev_embankment) E.embankment_ranges.push_back(static_cast<std::size_t>(n_ballast));
@@ -343,7 +350,7 @@ CoupledModel::CoupledModel(const ModelParams& params, double speed_m_s) : params
   // last step overshoots by less than v Δt (mm), far inside the buffer.
   const TrackGrid grid = set_track_grid(p, T.wheel_x_lead0 + run_travel(p, T), T);
   check_wheel_spacing(p, T);
-  const std::vector<int> sleeper_span = set_rail_seats(bridge, grid, T);
+  const std::vector<int> sleeper_span = set_rail_seats(p.bridge, bridge, grid, T);
   T.layout = StateLayout::make(T.n_cars, kRailDofsPerNode * grid.n_rail, grid.n_sleepers,
                                T.track.ballast_before.back(),
                                static_cast<std::size_t>(bridge.total_modes()));

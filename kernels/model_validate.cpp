@@ -93,6 +93,7 @@ void validate_model_params(const ModelParams& p, double speed) {
   validate_track_dynamics(p.track);
   require(p.bridge.approach_length >= 0.0, "bridge.approach_length", p.bridge.approach_length, "m",
           "must be >= 0");
+  validate_transition(p.bridge);
 }
 
 }  // namespace ttb::setup

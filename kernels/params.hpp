@@ -155,6 +155,18 @@ struct BridgeParams {
   /// (kernels/settlement.hpp, docs/settlement.md "Approach slab"). Statics only: the track on the
   /// slab keeps the embankment's dynamic properties. 0 <= value < approach_length.
   double approach_slab_length = 0.0;
+  /// Transition zone, graded foundation (docs/model.md "Transition zone"): over this length
+  /// before the first abutment and after the last, m (0: none), the ballast and subgrade
+  /// stiffness AND damping of every embankment rail seat are scaled by
+  ///   f(d) = F + (1 − F) d / transition_length   (d ≤ transition_length; f = 1 beyond),
+  /// d the seat's distance from the abutment, m, F = transition_stiffness_factor: the
+  /// embankment's values far away, F times them at the abutment, linear in between. The
+  /// dynamic model and the settlement statics use the same per-seat values; bridge seats are
+  /// never graded. 0 <= value < approach_length.
+  double transition_length = 0.0;
+  /// F of transition_length, -, > 0 (> 1: a stiffened approach, e.g. a cement-bound wedge;
+  /// 1: no grading).
+  double transition_stiffness_factor = 1.0;
   int modes_per_span = 8;      ///< bridge modes kept per span (converged: docs/model.md)
   int elements_per_span = 40;  ///< Euler–Bernoulli elements per span for the FE model
 };

@@ -363,6 +363,7 @@ void validate_settlements(const ttb::BridgeParams& bridge,
       "bridge.approach_slab_length_m", bridge.approach_slab_length, "m",
       "must be >= 0 and < bridge.approach_length_m = " + with_unit(bridge.approach_length, "m") +
           " (the slab lies on the modelled embankment)");
+  ttb::validate_transition(bridge);
 
   const int n = static_cast<int>(bridge.spans.size());
   const std::string range = "must be a support index 0.." + std::to_string(n) + " (0 and " +
@@ -471,14 +472,24 @@ void validate_sleepers(std::span<const SleeperSeat> sleepers) {
               "must be finite and strictly increasing");
 }
 
-// The bonded supports (pad and foundation in series) of the linear model.
-RailSupports linear_supports(const SettlementProfile& geometry, const ttb::TrackParams& track,
-                             std::span<const SleeperSeat> sleepers) {
+// The transition factor of an embankment sleeper at x (ttb::transition_factor; the dynamic
+// model's element table uses the same function and abutment positions).
+double embankment_factor(const ttb::BridgeParams& bridge, double x_m) {
+  return ttb::transition_factor(bridge, ttb::span_positions(bridge).end_m.back(), x_m);
+}
+
+// The bonded supports (pad and foundation in series) of the linear model; embankment seats
+// with the transition factor f on ballast and subgrade (f = 1: embankment_seat_stiffness).
+RailSupports linear_supports(const SettlementProfile& geometry, const ttb::BridgeParams& bridge,
+                             const ttb::TrackParams& track, std::span<const SleeperSeat> sleepers) {
   const double k_bridge = ttb::bridge_seat_stiffness(track);
-  const double k_embankment = ttb::embankment_seat_stiffness(track);
   RailSupports sup;
   for (const SleeperSeat& seat : sleepers) {
     sup.x.push_back(seat.x);
+    const double f = seat.on_bridge ? 1.0 : embankment_factor(bridge, seat.x);
+    const double k_embankment =
+        1.0 / (1.0 / track.pad_stiffness + 1.0 / (f * track.ballast_stiffness) +
+               1.0 / (f * track.subgrade_stiffness));
     sup.stiffness.push_back(seat.on_bridge ? k_bridge : k_embankment);
     // Embankment: the ground (0) or an approach slab (deck() holds both).
     sup.base.push_back(geometry.deck(seat.x));
@@ -486,14 +497,16 @@ RailSupports linear_supports(const SettlementProfile& geometry, const ttb::Track
   return sup;
 }
 
-SeatSupports seats_on(const SettlementProfile& geometry, const ttb::TrackParams& track,
-                      std::span<const SleeperSeat> sleepers) {
+// The unilateral seats; an embankment seat's ballast and subgrade carry its transition factor.
+SeatSupports seats_on(const SettlementProfile& geometry, const ttb::BridgeParams& bridge,
+                      const ttb::TrackParams& track, std::span<const SleeperSeat> sleepers) {
   const double g = ttb::CoupledModel::kGravity;
-  const double kb = track.ballast_stiffness, ksg = track.subgrade_stiffness;
-  const double k_embankment = 1.0 / (1.0 / kb + 1.0 / ksg);  // ballast and subgrade in series
-  const double block_sag = track.ballast_mass * g / ksg;     // the block's weight on the subgrade
   SeatSupports out;
   for (const SleeperSeat& seat : sleepers) {
+    const double f = seat.on_bridge ? 1.0 : embankment_factor(bridge, seat.x);
+    const double kb = f * track.ballast_stiffness, ksg = f * track.subgrade_stiffness;
+    const double k_embankment = 1.0 / (1.0 / kb + 1.0 / ksg);  // ballast and subgrade in series
+    const double block_sag = track.ballast_mass * g / ksg;     // the block's weight on the subgrade
     out.x.push_back(seat.x);
     out.pad_stiffness.push_back(track.pad_stiffness);
     out.foundation_stiffness.push_back(seat.on_bridge ? kb : k_embankment);
@@ -532,7 +545,7 @@ RailSupports settlement_supports(const ttb::BridgeParams& bridge, const ttb::Tra
                                  std::span<const ttb::SupportSettlement> settlements) {
   SettlementProfile geometry = deck_geometry(bridge, settlements);
   ttb::validate_track_statics(track);
-  return linear_supports(geometry, track, uniform_sleepers(bridge, track));
+  return linear_supports(geometry, bridge, track, uniform_sleepers(bridge, track));
 }
 
 std::vector<SleeperSeat> model_sleepers(const ttb::ModelTables& T) {
@@ -551,7 +564,7 @@ SeatSupports settlement_seats(const ttb::BridgeParams& bridge, const ttb::TrackP
   SettlementProfile geometry = deck_geometry(bridge, settlements);
   ttb::validate_track_statics(track);
   validate_sleepers(sleepers);
-  return seats_on(geometry, track, sleepers);
+  return seats_on(geometry, bridge, track, sleepers);
 }
 
 SettlementProfile solve_settlement(const ttb::BridgeParams& bridge, const ttb::TrackParams& track,
@@ -576,11 +589,11 @@ SettlementProfile solve_settlement(const ttb::BridgeParams& bridge, const ttb::T
       // The settlement-only solve (no dead weight: linear superposition makes it exact), and
       // the seat forces F = F_dead + k_s (w − b): the dead-load forces of the unsettled track
       // plus the settlement part of the bonded springs.
-      const RailSupports sup = linear_supports(geometry, track, sleepers);
+      const RailSupports sup = linear_supports(geometry, bridge, track, sleepers);
       RailSolution rail = solve_rail_on_supports(EI, sup, {}, options);
       const SettlementProfile flat = deck_geometry(bridge, {});
-      SeatState st = solve_rail_on_seats(EI, seats_on(flat, track, sleepers), rail_weight(track),
-                                         {}, false, options)
+      SeatState st = solve_rail_on_seats(EI, seats_on(flat, bridge, track, sleepers),
+                                         rail_weight(track), {}, false, options)
                          .seats;
       for (std::size_t i = 0; i < xs.size(); ++i)
         st.seat_force[i] += sup.stiffness[i] * (rail.deflection(xs[i]) - sup.base[i]);
@@ -595,9 +608,9 @@ SettlementProfile solve_settlement(const ttb::BridgeParams& bridge, const ttb::T
   const SettlementProfile flat = deck_geometry(bridge, {});
   const double q = rail_weight(track);
   SeatSolution settled =
-      solve_rail_on_seats(EI, seats_on(geometry, track, sleepers), q, {}, true, options);
+      solve_rail_on_seats(EI, seats_on(geometry, bridge, track, sleepers), q, {}, true, options);
   const SeatSolution reference =
-      solve_rail_on_seats(EI, seats_on(flat, track, sleepers), q, {}, true, options);
+      solve_rail_on_seats(EI, seats_on(flat, bridge, track, sleepers), q, {}, true, options);
   const std::size_t nn = settled.rail.node_x().size();
   std::vector<double> w(nn), theta(nn);
   for (std::size_t a = 0; a < nn; ++a) {

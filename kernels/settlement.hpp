@@ -246,8 +246,9 @@ class SettlementProfile {
 /// The discrete supports of the settlement model (what solve_settlement solves on):
 /// sleepers at the positions of ttb::sleeper_grid() (the dynamic model's: span joints mid-bay)
 /// over [-approach, bridge end + approach]; bridge stiffness on sleepers with 0 <= x <= bridge end,
-/// embankment stiffness elsewhere; spring bases at the deck (or ground) displacement.
-/// Validates like solve_settlement.
+/// embankment stiffness elsewhere (ballast and subgrade times ttb::transition_factor in a
+/// transition zone, BridgeParams::transition_length); spring bases at the deck (or ground)
+/// displacement. Validates like solve_settlement.
 RailSupports settlement_supports(const ttb::BridgeParams& bridge, const ttb::TrackParams& track,
                                  std::span<const ttb::SupportSettlement> settlements);
 
@@ -258,7 +259,9 @@ std::vector<SleeperSeat> model_sleepers(const ttb::ModelTables& tables);
 /// The unilateral seats of the settlement model on the given sleepers: pad k_pad; foundation
 /// k_ballast on the bridge (base = deck(x)), k_ballast and k_subgrade in series on the
 /// embankment (base = W_block / k_subgrade, the ballast block's weight on the subgrade);
-/// sleeper weight = half sleeper mass × g. Validates like solve_settlement.
+/// sleeper weight = half sleeper mass × g. In a transition zone an embankment seat's ballast
+/// and subgrade stiffness are f k (f = ttb::transition_factor at its x, the dynamic model's
+/// per-seat factor), so base = W_block / (f k_subgrade). Validates like solve_settlement.
 SeatSupports settlement_seats(const ttb::BridgeParams& bridge, const ttb::TrackParams& track,
                               std::span<const SleeperSeat> sleepers,
                               std::span<const ttb::SupportSettlement> settlements);

@@ -38,6 +38,18 @@ void validate_track_statics(const TrackParams& t) {
               true);
 }
 
+void validate_transition(const BridgeParams& b) {
+  require(std::isfinite(b.transition_length) && b.transition_length >= 0.0 &&
+              b.transition_length < b.approach_length,
+          "bridge.transition_length_m", b.transition_length, "m",
+          "must be >= 0 and < bridge.approach_length_m = " + with_unit(b.approach_length, "m") +
+              " (the graded zone lies on the modelled embankment)");
+  require(std::isfinite(b.transition_stiffness_factor) && b.transition_stiffness_factor > 0.0,
+          "bridge.transition_stiffness_factor", b.transition_stiffness_factor, "",
+          "must be a finite number > 0 (the foundation stiffness at the abutment over the "
+          "embankment's; 1 = no grading)");
+}
+
 void validate_track_dynamics(const TrackParams& t) {
   validate_track_statics(t);
   require_all({{t.rail.mass_per_length, "rail.mass_per_length_kg_per_m", "kg/m"},

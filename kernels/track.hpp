@@ -5,6 +5,7 @@
 /// docs/model.md). The discretised track itself (finite-difference rail on discrete sleepers,
 /// ballast, subgrade, deck coupling) is assembled in kernels/model.cpp and stepped in passage.hpp.
 
+#include <algorithm>
 #include <cmath>
 
 #include "kernels/params.hpp"
@@ -23,6 +24,25 @@ inline double embankment_seat_stiffness(const TrackParams& t) {
 inline double bridge_seat_stiffness(const TrackParams& t) {
   return 1.0 / (1.0 / t.pad_stiffness + 1.0 / t.ballast_stiffness);
 }
+
+/// The transition grading factor f of an embankment rail seat at x (m) of a bridge whose
+/// abutments are at x = 0 and x = bridge_end_m (BridgeParams::transition_length): d = −x before
+/// the bridge, x − bridge_end_m after it; f = F + (1 − F) d/ℓ for d ≤ ℓ, 1 beyond, and 1 with
+/// no transition (ℓ = 0). The one definition the dynamic model's element table and the
+/// settlement statics both use. A factor F = 1 gives exactly 1.0 (F + 0 · d/ℓ).
+inline double transition_factor(const BridgeParams& b, double bridge_end_m, double x_m) {
+  const double l = b.transition_length;
+  if (!(l > 0.0)) return 1.0;
+  const double d = x_m < 0.0 ? -x_m : x_m - bridge_end_m;
+  if (!(d <= l)) return 1.0;
+  const double F = b.transition_stiffness_factor;
+  return F + (1.0 - F) * (std::max(d, 0.0) / l);
+}
+
+/// Checks the transition keys: bridge.transition_length_m finite, >= 0 and below
+/// bridge.approach_length_m (the zone lies on the modelled embankment), and
+/// bridge.transition_stiffness_factor finite and > 0. Throws ttb::InputError naming the key.
+void validate_transition(const BridgeParams& b);
 
 /// Checks the track parameters a static model needs (rail E and I, sleeper spacing, pad,
 /// ballast and subgrade stiffness, all finite and > 0). Throws ttb::InputError naming the

@@ -60,8 +60,8 @@ std::vector<MatrixEntry> assemble_track_stiffness(const ModelTables& T,
     add_spring(K, r0 + seat.rail_node, s0 + s, kRailsPerTrack * E.pad.k_n_m);
     if (seat.ballast >= 0) {
       const std::size_t b = b0 + static_cast<std::size_t>(seat.ballast);
-      if (!open(s)) add_spring(K, s0 + s, b, kRailsPerTrack * E.ballast.k_n_m);
-      K.push_back({b, b, kRailsPerTrack * E.subgrade.k_n_m});  // to the ground
+      if (!open(s)) add_spring(K, s0 + s, b, kRailsPerTrack * seat.ballast_element.k_n_m);
+      K.push_back({b, b, kRailsPerTrack * seat.subgrade_element.k_n_m});  // to the ground
     }
   }
   if (E.shear_enabled) {
@@ -76,7 +76,7 @@ std::vector<MatrixEntry> assemble_track_stiffness(const ModelTables& T,
       if (open(s)) continue;
       // Ballast between sleeper s and the deck point: e = [s: 1, q_j: −φ_j].
       const double* phi = &sp.phi[(s - sp.sleeper_begin) * nm];
-      const double k = kRailsPerTrack * E.ballast.k_n_m;
+      const double k = kRailsPerTrack * E.seats[s].ballast_element.k_n_m;
       K.push_back({s0 + s, s0 + s, k});
       for (std::size_t j = 0; j < nm; ++j) {
         K.push_back({s0 + s, m0 + j, -k * phi[j]});

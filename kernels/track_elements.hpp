@@ -33,14 +33,21 @@ struct SpringDamper {
 struct RailSeat {
   std::size_t rail_node = 0;  ///< deflection DOF of the rail node above the sleeper (rail block)
   int ballast = -1;           ///< ballast block under the sleeper; −1 on the bridge (deck)
+  /// This seat's ballast and (embankment) subgrade elements: TrackElements::ballast and
+  /// ::subgrade times the transition factor f of the seat (ttb::transition_factor, both k and
+  /// c; f = 1, the nominal values bit for bit, outside a transition zone and on the bridge).
+  SpringDamper ballast_element;
+  SpringDamper subgrade_element;
 };
 
 /// The track's element table (file comment).
 struct TrackElements {
-  SpringDamper pad;       ///< rail pad / fastener, per rail seat
-  SpringDamper ballast;   ///< ballast under one rail seat
-  SpringDamper subgrade;  ///< subgrade under one ballast block
-  SpringDamper shear;     ///< ballast shear between neighbouring blocks
+  SpringDamper pad;  ///< rail pad / fastener, per rail seat
+  /// Ballast under one rail seat and subgrade under one ballast block, nominal (the bridge's
+  /// ballast and the embankment's away from a transition zone); per seat: RailSeat.
+  SpringDamper ballast;
+  SpringDamper subgrade;
+  SpringDamper shear;  ///< ballast shear between neighbouring blocks
   bool shear_enabled = false;
   std::vector<RailSeat> seats;  ///< one per sleeper, left to right
   /// [begin, end) pairs of consecutive ballast blocks (one embankment each).

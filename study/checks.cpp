@@ -171,6 +171,18 @@ void warn_settlements(const Study& s, std::vector<std::string>& out) {
         join_numbers(values), number_text(kMetreLikeSettlementMm), fmt::join(as_mm, ", ")));
 }
 
+// The softest track of the study: a transition zone with bridge.transition_stiffness_factor < 1
+// softens the ballast and subgrade near the abutments, and the critical speed falls with them.
+TrackParams softest_track(const Study& s) {
+  TrackParams t = s.model.track;
+  const BridgeParams& b = s.model.bridge;
+  if (b.transition_length > 0.0 && b.transition_stiffness_factor < 1.0) {
+    t.ballast_stiffness *= b.transition_stiffness_factor;
+    t.subgrade_stiffness *= b.transition_stiffness_factor;
+  }
+  return t;
+}
+
 void warn_speeds(const Study& s, std::vector<std::string>& out) {
   for (std::size_t i = 0; i < s.speeds_kmh.size(); ++i) {
     const double v = s.speeds_kmh[i];
@@ -185,7 +197,7 @@ void warn_speeds(const Study& s, std::vector<std::string>& out) {
           "speeds_kmh[{}] = {} km/h is above {} km/h, beyond the speeds the built-in vehicle "
           "and track data describe (docs/config.md); the track's critical speed is {:.4g} km/h",
           i, number_text(v), number_text(kHighestPlausibleSpeedKmh),
-          3.6 * track_critical_speed_m_s(s.model.track)));
+          3.6 * track_critical_speed_m_s(softest_track(s))));
   }
 }
 
@@ -222,7 +234,7 @@ void warn_realisations(const Study& s, std::vector<std::string>& out) {
 }
 
 void validate_speeds(const Study& s) {
-  const double v_cr = track_critical_speed_m_s(s.model.track);
+  const double v_cr = track_critical_speed_m_s(softest_track(s));
   for (std::size_t i = 0; i < s.speeds_kmh.size(); ++i)
     if (!(s.speeds_kmh[i] / 3.6 < v_cr))
       throw InputError(
@@ -246,6 +258,11 @@ void validate(Study& s) {
     throw InputError("bridge.approach_slab_length_m", with_unit(bridge.approach_slab_length, "m"),
                      fmt::format("must be < bridge.approach_length_m = {} (the slab lies on the "
                                  "modelled embankment)",
+                                 with_unit(bridge.approach_length, "m")));
+  if (!(bridge.transition_length < bridge.approach_length))
+    throw InputError("bridge.transition_length_m", with_unit(bridge.transition_length, "m"),
+                     fmt::format("must be < bridge.approach_length_m = {} (the graded zone lies "
+                                 "on the modelled embankment)",
                                  with_unit(bridge.approach_length, "m")));
   require_increasing(s.speeds_kmh, "speeds_kmh", "km/h");
   validate_speeds(s);

@@ -309,6 +309,14 @@ void visit_bridge(IO& io, BridgeParams& b) {
             "transition zone: rigid approach slab at each abutment, hinged on it, resting on the "
             "embankment at its far end (an abutment settlement tilts it into a ramp); 0 = none, "
             "< approach_length_m");
+  io.number("transition_length_m", b.transition_length, "m", Domain::kNonNegative,
+            "transition zone: graded foundation over this length of embankment before the first "
+            "abutment and after the last (ballast and subgrade stiffness and damping ramp "
+            "linearly from the embankment's to transition_stiffness_factor x them at the "
+            "abutment); 0 = none, < approach_length_m");
+  io.number("transition_stiffness_factor", b.transition_stiffness_factor, "", Domain::kPositive,
+            "foundation (ballast and subgrade) at the abutment over the embankment's, for "
+            "transition_length_m > 0 (1 = no grading)");
   io.integer("modes_per_span", b.modes_per_span, "", Domain::kPositive,
              "bridge modes kept per span");
   io.integer("elements_per_span", b.elements_per_span, "", Domain::kPositive,

@@ -34,7 +34,8 @@ const fs::path kTmp = ttb_test::process_scratch_dir("kernels_passage_rails");
 
 // The tiny study (2 cars, 2 x 20 m spans, the middle pier settled by 0 and 10 mm, unilateral
 // ballast) at one speed, with model.rails and irregularity.cross_level as given.
-ttb::Study tiny(int rails, bool cross_level, const std::string& name) {
+ttb::Study tiny(int rails, bool cross_level, const std::string& name,
+                const std::string& bridge_lines = "") {
   std::string t = ttb_test::tiny_study_toml(8);
   const auto replace = [&t](const std::string& a, const std::string& b) {
     const auto pos = t.find(a);
@@ -45,6 +46,8 @@ ttb::Study tiny(int rails, bool cross_level, const std::string& name) {
   replace("[train]\n", "[model]\nrails = " + std::to_string(rails) + "\n\n[train]\n");
   replace("[irregularity]\n",
           std::string("[irregularity]\ncross_level = ") + (cross_level ? "true" : "false") + "\n");
+  if (!bridge_lines.empty())
+    replace("approach_length_m = 20.0\n", "approach_length_m = 20.0\n" + bridge_lines);
   const fs::path p = kTmp / name;
   std::ofstream(p) << t;
   return ttb::load_study(p.string());
@@ -144,6 +147,28 @@ TEST(PassageRails, SymmetricInputReproducesTheOneRailPassageBitForBit) {
       differ += p2.x[L2.modal.begin + m] != p1.x[L1.modal.begin + m];
     EXPECT_EQ(differ, 0u);
     EXPECT_EQ(rolling, 0u);
+  }
+}
+
+TEST(PassageRails, GradedTransitionOnBothRailsReproducesTheOneRailPassage) {
+  // The graded transition zone (docs/model.md "Transition zone": 6 m, F = 2.5) is one per-seat
+  // table that both rails' foundation elements read: with symmetric input the two-rail passage
+  // is the one-rail passage on the same graded track, every metric bit for bit (a rail that
+  // missed the grading would differ), and the grading is felt (the wheel-load reduction moves
+  // from the ungraded track's).
+  const std::string graded = "transition_length_m = 6.0\ntransition_stiffness_factor = 2.5\n";
+  const ttb::Study s1 = tiny(1, false, "one_graded.toml", graded);
+  const ttb::Study s2 = tiny(2, false, "two_graded.toml", graded);
+  const ttb::Study s0 = tiny(1, false, "one_plain.toml");
+  const ttb::CaseSetup one(s1), two(s2), plain(s0);
+  for (std::size_t j = 0; j < 2; ++j) {
+    SCOPED_TRACE("settlement case " + std::to_string(j));
+    const Passage p1 = run(one, j, 3), p2 = run(two, j, 3), p0 = run(plain, j, 3);
+    std::printf("graded, case %zu: WLR %.6f (ungraded %.6f), peak seat %.1f N (%.1f N)\n", j,
+                p2.m.wheel_load_reduction, p0.m.wheel_load_reduction, p2.m.peak_seat_force_N,
+                p0.m.peak_seat_force_N);
+    expect_same_metrics(p1.m, p2.m);
+    EXPECT_NE(p1.m.wheel_load_reduction, p0.m.wheel_load_reduction);
   }
 }
 

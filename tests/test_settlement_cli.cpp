@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -210,6 +211,39 @@ TEST(SettlementCli, ApproachSlabOptionGivesTheLibraryProfile) {
     }
   }
   EXPECT_GT(on_slab, 5u);
+}
+
+TEST(SettlementCli, TransitionOptionsGiveTheLibraryProfile) {
+  // --transition-length 6 --transition-factor 2.5: the library's unilateral profile with the
+  // graded zone, to the CSV's 10 significant digits; it differs from the ungraded profile
+  // (the zone reaches the command); a factor <= 0 is refused naming the option (exit 2).
+  const fs::path csv = tmp_dir() / "graded.csv";
+  const Result r =
+      run("--support 0 --delta 0.01 --transition-length 6 --transition-factor 2.5 "
+          "--out '" +
+          csv.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ttb::ModelParams params;
+  params.bridge.transition_length = 6.0;
+  params.bridge.transition_stiffness_factor = 2.5;
+  const auto p = library(params, {{0, 0.01}});
+  const auto flat = library(ttb::ModelParams{}, {{0, 0.01}});
+  const auto rows = read_csv(csv);
+  ASSERT_EQ(rows.size(), p.sleeper_x().size());
+  double moved = 0.0;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    EXPECT_NEAR(rows[j].rail, p.rail(p.sleeper_x()[j]), 0.5e-9 * 0.01) << rows[j].x;
+    moved = std::max(moved, std::abs(rows[j].rail - flat.rail(p.sleeper_x()[j])));
+  }
+  EXPECT_GT(moved, 1e-5);  // m: well above the CSV's digits
+  const Result bad =
+      run("--support 0 --delta 0.01 --transition-length 6 --transition-factor 0 "
+          "--out '" +
+          (tmp_dir() / "bad.csv").string() + "'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--transition-factor = 0: must be a finite number > 0"), std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(fs::exists(tmp_dir() / "bad.csv"));
 }
 
 TEST(SettlementCli, BadInputExitsTwoWithAMessageAndWritesNothing) {

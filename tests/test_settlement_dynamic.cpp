@@ -111,10 +111,16 @@ TEST(BallastForce, LanesEqualTheScalarLawBitForBit) {
 
 // The abutment case of the tiny study (tests/models/tiny_study.hpp).
 ttb::Study abutment_study(const std::string& model, const std::string& values_mm = "[0, 10]",
-                          double slab_m = 0.0, double lead_in_m = 0.0) {
-  return ttb::parse_study(ttb_test::abutment_study_toml(model, values_mm, slab_m, lead_in_m),
-                          "abutment.toml");
+                          double slab_m = 0.0, double lead_in_m = 0.0,
+                          const std::string& bridge_lines = "") {
+  return ttb::parse_study(
+      ttb_test::abutment_study_toml(model, values_mm, slab_m, lead_in_m, bridge_lines),
+      "abutment.toml");
 }
+
+// The graded transition zone of the dynamic tests (docs/model.md "Transition zone"): 6 m,
+// foundation 2.5 times stiffer at the abutment.
+const std::string kGraded = "transition_length_m = 6.0\ntransition_stiffness_factor = 2.5\n";
 
 // Passage of realisations first..first+lanes_used-1 of (speed 0, settlement case s), in `ws`
 // when given (its state after the run is then the caller's to read).
@@ -188,7 +194,8 @@ TEST(SettlementDynamic, ForceBalanceOfTheUnilateralElement) {
       }
     }
     const double d = x[q] - zb, dv = v[q] - vb;
-    const double f_lin = d * E.ballast.k_n_m + dv * E.ballast.c_n_s_m;
+    const double f_lin =
+        d * E.seats[s].ballast_element.k_n_m + dv * E.seats[s].ballast_element.c_n_s_m;
     const double F = total[s];
     EXPECT_GE(F, 0.0) << "seat " << s;  // never pulls
     const double f_uni = F - seats.preload_n[s];
@@ -420,12 +427,11 @@ std::vector<double> rest_residual(const ttb::ModelTables& T, const std::vector<d
   return r;
 }
 
-TEST(SettlementDynamic, PassageStartsFromTheUnilateralEquilibriumWithTheTrainOnIt) {
-  // 10 mm at the first abutment and a 3 m lead-in: the leading wheelset stands at x = −3 m, on
-  // the sleepers that hang over the step's embankment side (gaps of about a tenth of a
-  // millimetre), so its load closes gaps the dead weight left open. The bonded start pushes
-  // through those gaps; the start must instead obey the step loop's unilateral law at rest.
-  const ttb::CaseSetup setup(abutment_study("unilateral", "[0, 10]", 0.0, 3.0));
+// The seated start of settlement case 1 of `setup` (see the tests below): the residual of the
+// step loop's force model at rest within its round-off bound at every DOF, the open seats those
+// of the static solve, the train closing seats that hang under dead weight alone, the bonded
+// start far out of balance, and the passage's t = 0 accelerations these, bit for bit.
+void expect_seated_start(const ttb::CaseSetup& setup) {
   const ttb::ModelTables& T = setup.model(0).tables();
   const ttb::FoundationPreload& seats = setup.foundation(1);
   ASSERT_TRUE(seats.unilateral());
@@ -471,6 +477,86 @@ TEST(SettlementDynamic, PassageStartsFromTheUnilateralEquilibriumWithTheTrainOnI
   const auto out = run_case<double>(setup, 1, true, 1, 0, &ws);
   EXPECT_EQ(out[0].status, ttb::LaneStatus::kOk);
   EXPECT_EQ(ws.a_initial, r.a);
+}
+
+TEST(SettlementDynamic, PassageStartsFromTheUnilateralEquilibriumWithTheTrainOnIt) {
+  // 10 mm at the first abutment and a 3 m lead-in: the leading wheelset stands at x = −3 m, on
+  // the sleepers that hang over the step's embankment side (gaps of about a tenth of a
+  // millimetre), so its load closes gaps the dead weight left open. The bonded start pushes
+  // through those gaps; the start must instead obey the step loop's unilateral law at rest.
+  expect_seated_start(ttb::CaseSetup(abutment_study("unilateral", "[0, 10]", 0.0, 3.0)));
+}
+
+TEST(SettlementDynamic, SeatedStartOnAGradedTransition) {
+  // The same start on the graded transition zone: the element table's per-seat ballast and
+  // subgrade (k and c up to 2.5 x nominal under the wheelset) enter the static solve, the
+  // settlement statics (gaps, block sag) and the seat law's offsets F0 − k_s g_s; the start
+  // must obey the step loop's law with those per-seat values.
+  expect_seated_start(ttb::CaseSetup(abutment_study("unilateral", "[0, 10]", 0.0, 3.0, kGraded)));
+}
+
+TEST(SettlementDynamic, BatchEqualsScalarOnAGradedTransition) {
+  // Lane equivalence with the graded zone (per-seat coefficients are set-up data, the same in
+  // every lane) and the compression-only ballast: bitwise, as without the zone.
+  const ttb::CaseSetup setup(abutment_study("unilateral", "[0, 10]", 0.0, 0.0, kGraded));
+  constexpr std::size_t L = ttb::kLanes<Batch>;
+  const auto batch = run_case<Batch>(setup, 1, true, L);
+  const auto cols = ttb::metric_table(setup.model(0));
+  for (std::size_t l = 0; l < L; ++l) {
+    const auto one = run_case<double>(setup, 1, true, 1, l);
+    for (const auto& c : cols) {
+      const double a = c.value(batch[l]), b = c.value(one[0]);
+      if (std::isnan(a) && std::isnan(b)) continue;
+      EXPECT_EQ(a, b) << c.name << " lane " << l;
+    }
+  }
+}
+
+TEST(SettlementDynamic, UnitFactorIsTheUngradedTrackBitForBit) {
+  // F = 1 over 6 m: f = 1 + 0 · d/ℓ = 1 exactly, so every element, every seat array of the
+  // settlement statics and every metric equal the track without a zone, bit for bit (the
+  // per-seat reads change no arithmetic).
+  const ttb::CaseSetup plain(abutment_study("unilateral"));
+  const ttb::CaseSetup unit(
+      abutment_study("unilateral", "[0, 10]", 0.0, 0.0,
+                     "transition_length_m = 6.0\ntransition_stiffness_factor = 1.0\n"));
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_EQ(unit.foundation(j).preload_n, plain.foundation(j).preload_n);
+    EXPECT_EQ(unit.foundation(j).offset_n, plain.foundation(j).offset_n);
+    EXPECT_EQ(unit.foundation(j).initial_x, plain.foundation(j).initial_x);
+    const auto a = run_case<double>(plain, j, true, 1), b = run_case<double>(unit, j, true, 1);
+    for (const auto& c : ttb::metric_table(plain.model(0)))
+      EXPECT_EQ(c.value(a[0]), c.value(b[0])) << c.name << " case " << j;
+  }
+}
+
+TEST(SettlementDynamic, AbutmentStepWithoutZoneOnASlabAndOnAGradedZone) {
+  // The 10 mm abutment settlement three ways (docs/settlement.md "Transition zone"): no zone, a
+  // 6 m approach slab, a 6 m graded zone (F = 2.5). The slab turns the step into a ramp (test
+  // above); the graded zone changes only stiffness, so the step stays a step and sleepers
+  // still hang. Printed for the docs; asserted: every run healthy, impacts at hanging seats in
+  // the graded case (the step is still there).
+  const ttb::CaseSetup none(abutment_study("unilateral"));
+  const ttb::CaseSetup slab(abutment_study("unilateral", "[0, 10]", 6.0));
+  const ttb::CaseSetup graded(abutment_study("unilateral", "[0, 10]", 0.0, 0.0, kGraded));
+  const ttb::CaseSetup* cases[3] = {&none, &slab, &graded};
+  const char* names[3] = {"none", "slab", "graded"};
+  for (int i = 0; i < 3; ++i) {
+    const auto flat = run_case<double>(*cases[i], 0, true, 1);
+    const auto step = run_case<double>(*cases[i], 1, true, 1);
+    std::size_t hanging = 0;
+    for (double o : cases[i]->foundation(1).offset_n) hanging += o < 0.0;
+    std::printf(
+        "%-6s 0 / 10 mm: WLR %.4f / %.4f, carbody %.4f / %.4f m/s2, peak seat %.1f / %.1f N; "
+        "10 mm: %zu hanging seats, %d impacts, their peak %.1f N\n",
+        names[i], flat[0].wheel_load_reduction, step[0].wheel_load_reduction,
+        flat[0].carbody_acc_m_s2, step[0].carbody_acc_m_s2, flat[0].peak_seat_force_N,
+        step[0].peak_seat_force_N, hanging, step[0].hanging_sleeper_impacts,
+        step[0].hanging_seat_force_N);
+    EXPECT_EQ(flat[0].status, ttb::LaneStatus::kOk) << names[i];
+    EXPECT_EQ(step[0].status, ttb::LaneStatus::kOk) << names[i];
+    if (i == 2) EXPECT_GT(step[0].hanging_sleeper_impacts, 0);
+  }
 }
 
 TEST(SettlementDynamic, BondedStartKeptWhereNoSeatHangsOrOpens) {

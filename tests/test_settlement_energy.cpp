@@ -71,7 +71,8 @@ struct Potential {
   // ∫₀^d f(ξ) dξ of the static law f = max(k ξ + o, 0) − F0 (o = F0 − k g): with ξ* = −o/k
   // the spring's zero, an antiderivative is G(ξ) = ½ k max(ξ − ξ*, 0)² − F0 ξ. J, one rail.
   double seat_energy(std::size_t s, double d) const {
-    const double k = T.track.ballast.k_n_m, o = seats.offset_n[s], F0 = seats.preload_n[s];
+    const double k = T.track.seats[s].ballast_element.k_n_m, o = seats.offset_n[s],
+                 F0 = seats.preload_n[s];
     const double xs = -o / k;
     auto G = [&](double xi) {
       const double c = std::max(xi - xs, 0.0);

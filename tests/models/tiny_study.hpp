@@ -55,10 +55,12 @@ inline std::string tiny_gaussian_case_toml(int realisations) {
 
 // The tiny study with its settlement at support 0 (the first abutment: a step between embankment
 // and deck) under settlement.model = `model`, values `values_mm` (a TOML array); optionally an
-// approach slab (m) and a shorter lead-in (m; the irregularity ramp is set to the same length).
+// approach slab (m), a shorter lead-in (m; the irregularity ramp is set to the same length) and
+// further [bridge] lines (e.g. the transition keys).
 inline std::string abutment_study_toml(const std::string& model,
                                        const std::string& values_mm = "[0, 10]",
-                                       double slab_m = 0.0, double lead_in_m = 0.0) {
+                                       double slab_m = 0.0, double lead_in_m = 0.0,
+                                       const std::string& bridge_lines = "") {
   std::string t = tiny_study_toml(4);
   const auto replace = [&t](const std::string& a, const std::string& b) {
     const auto pos = t.find(a);
@@ -68,6 +70,8 @@ inline std::string abutment_study_toml(const std::string& model,
   if (slab_m > 0.0)
     replace("approach_length_m = 20.0\n",
             "approach_length_m = 20.0\napproach_slab_length_m = " + std::to_string(slab_m) + "\n");
+  if (!bridge_lines.empty())
+    replace("approach_length_m = 20.0\n", "approach_length_m = 20.0\n" + bridge_lines);
   if (lead_in_m > 0.0)
     replace("lead_in_m = 15.0\nirregularity_ramp_m = 10.0\n",
             "lead_in_m = " + std::to_string(lead_in_m) +
