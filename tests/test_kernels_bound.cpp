@@ -11,15 +11,12 @@
 
 #include "kernels/layout.hpp"
 #include "kernels/passage.hpp"
+#include "models/small_model.hpp"
 
 namespace {
 
 ttb::ModelParams small_params(double bound_m) {
-  ttb::ModelParams p;
-  p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-  p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  p.bridge.approach_length = 20.0;
-  p.solver.lead_in_m = 30.0;
+  ttb::ModelParams p = ttb_test::small_params();
   p.solver.displacement_bound_m = bound_m;
   return p;
 }

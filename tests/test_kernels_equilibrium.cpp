@@ -13,18 +13,12 @@
 #include "kernels/coupled_forces.hpp"
 #include "kernels/input_error.hpp"
 #include "kernels/model.hpp"
+#include "models/small_model.hpp"
 
 namespace {
 
 // A short test case: motor + trailer car, 2 × 40 m spans, short approaches.
-ttb::ModelParams small_params() {
-  ttb::ModelParams p;
-  p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-  p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  p.bridge.approach_length = 20.0;
-  p.solver.lead_in_m = 30.0;
-  return p;
-}
+using ttb_test::small_params;
 
 TEST(Equilibrium, WheelLoadsAreTheStaticShares) {
   const ttb::ModelParams p = small_params();

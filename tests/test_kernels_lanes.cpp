@@ -19,17 +19,11 @@
 #include <vector>
 
 #include "kernels/passage.hpp"
+#include "models/small_model.hpp"
 
 namespace {
 
-ttb::ModelParams small_params() {
-  ttb::ModelParams p;
-  p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-  p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  p.bridge.approach_length = 20.0;
-  p.solver.lead_in_m = 30.0;
-  return p;
-}
+using ttb_test::small_params;
 
 // Random-looking irregularity of lane l: a sum of sines, wavelengths 2–60 m, amplitude
 // ~1–3 mm, lane-dependent phases (deterministic).

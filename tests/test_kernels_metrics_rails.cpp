@@ -23,18 +23,12 @@
 #include "kernels/metrics.hpp"
 #include "kernels/model.hpp"
 #include "kernels/wheel_unloading.hpp"
+#include "models/small_model.hpp"
 
 namespace {
 
 // The small model of the lane tests: a motor and a trailer car over two 40 m spans.
-ttb::ModelParams small_params() {
-  ttb::ModelParams p;
-  p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-  p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  p.bridge.approach_length = 20.0;
-  p.solver.lead_in_m = 30.0;
-  return p;
-}
+using ttb_test::small_params;
 
 constexpr double kTransferHz = 1.0;  // load transfer frequency, Hz (20x below the 20 Hz cutoff)
 

@@ -9,17 +9,11 @@
 
 #include "kernels/passage.hpp"
 #include "kernels/vehicle.hpp"
+#include "models/small_model.hpp"
 
 namespace {
 
-ttb::ModelParams small_params() {
-  ttb::ModelParams p;
-  p.train.cars = {ttb::CarParams{}, ttb::pioneer_trailer()};
-  p.bridge.spans = std::vector<ttb::SpanParams>(2);
-  p.bridge.approach_length = 20.0;
-  p.solver.lead_in_m = 30.0;
-  return p;
-}
+using ttb_test::small_params;
 
 struct PassageRun {
   ttb::PassageMetrics m;

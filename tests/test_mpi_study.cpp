@@ -108,11 +108,7 @@ TEST(MpiStudy, TwoRanksResumeACheckpointOfOneProcess) {
   const fs::path ckpt = kTmp / "resumed.partial";
   fs::remove_all(out);
   fs::remove_all(ckpt);
-  const pid_t pid = spawn(study(out, "1"), kTmp / "resumed-first.log");
-  int early = -1;
-  ASSERT_TRUE(wait_for_batches(pid, ckpt, 5, &early)) << "exit " << early;
-  kill(pid, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 130) << read_file(kTmp / "resumed-first.log");
+  ASSERT_TRUE(interrupt_after_batches(study(out, "1"), ckpt, 5, kTmp / "resumed-first.log"));
   const int rc = run_command(mpirun(2, study(out, "1", {"--resume"})), kTmp / "resumed.log");
   const std::string log = read_file(kTmp / "resumed.log");
   ASSERT_EQ(rc, 0) << log;

@@ -137,6 +137,27 @@ inline bool wait_for_batches(pid_t pid, const fs::path& checkpoint, std::size_t 
   return false;
 }
 
+// Runs `args` (output to `log`) until `checkpoint` holds at least `n` batch files, then sends
+// `sig`: success when the run then ends with 128 + sig (ttb's own status for SIGINT/SIGTERM,
+// the shell's for a signal that kills it), otherwise what happened, with the log.
+inline ::testing::AssertionResult interrupt_after_batches(const std::vector<std::string>& args,
+                                                          const fs::path& checkpoint, std::size_t n,
+                                                          const fs::path& log, int sig = SIGINT) {
+  const pid_t pid = spawn(args, log);
+  int early = -1;
+  if (!wait_for_batches(pid, checkpoint, n, &early))
+    return ::testing::AssertionFailure()
+           << "ended (exit " << early << ") before " << n << " batch files appeared:\n"
+           << read_file(log);
+  if (kill(pid, sig) != 0) return ::testing::AssertionFailure() << "kill failed";
+  const int rc = wait_exit(pid);
+  if (rc != 128 + sig)
+    return ::testing::AssertionFailure()
+           << "exit " << rc << " after signal " << sig << ", expected " << 128 + sig << ":\n"
+           << read_file(log);
+  return ::testing::AssertionSuccess();
+}
+
 // ---- HDF5: every dataset and attribute as (path -> value bytes) ----
 
 inline std::string h5_bytes_of_strings(std::vector<char*>& ptrs) {
@@ -222,8 +243,11 @@ inline const std::set<std::string> kExemptH5 = {"/provenance@created_utc",
 
 // Every CSV byte-equal, results.h5 equal in every dataset and attribute except kExemptH5,
 // and no file present in one directory only. `csv_files`: 4 (realisations, percentiles,
-// exceedance, allowable), more with subset.csv / sensitivity.csv.
-inline void expect_same_outputs(const fs::path& a, const fs::path& b, std::size_t csv_files = 4) {
+// exceedance, allowable), more with subset.csv / sensitivity.csv / precision.csv.
+// `also_exempt`: further results.h5 keys a comparison allows to differ (e.g.
+// "/provenance@lanes" between runs at different lane widths).
+inline void expect_same_outputs(const fs::path& a, const fs::path& b, std::size_t csv_files = 4,
+                                const std::set<std::string>& also_exempt = {}) {
   std::set<std::string> names_a, names_b;
   for (const auto& e : fs::directory_iterator(a)) names_a.insert(e.path().filename().string());
   for (const auto& e : fs::directory_iterator(b)) names_b.insert(e.path().filename().string());
@@ -244,7 +268,7 @@ inline void expect_same_outputs(const fs::path& a, const fs::path& b, std::size_
       ADD_FAILURE() << "results.h5: " << key << " missing in " << b;
       continue;
     }
-    if (kExemptH5.count(key) != 0) continue;
+    if (kExemptH5.count(key) != 0 || also_exempt.count(key) != 0) continue;
     ++compared;
     EXPECT_TRUE(value == it->second) << "results.h5: " << key << " differs";
   }

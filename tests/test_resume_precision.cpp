@@ -178,22 +178,8 @@ TEST(PrecisionStudy, TwoThreadsAndOneLaneGiveTheSameOutputs) {
             0)
       << read_file(kTmp / "t2l1.log");
   // Every CSV byte; results.h5 in every value but the provenance of threads and lanes.
-  std::size_t csvs = 0;
-  for (const auto& e : fs::directory_iterator(ref)) {
-    const std::string name = e.path().filename().string();
-    if (!name.ends_with(".csv")) continue;
-    ++csvs;
-    EXPECT_TRUE(read_file(ref / name) == read_file(out / name)) << name << " differs";
-  }
-  EXPECT_EQ(csvs, 5u);
-  const auto a = h5_contents(ref / "results.h5"), b = h5_contents(out / "results.h5");
-  EXPECT_EQ(a.size(), b.size());
-  for (const auto& [key, value] : a) {
-    if (kExemptH5.count(key) != 0 || key == "/provenance@lanes") continue;
-    const auto it = b.find(key);
-    ASSERT_NE(it, b.end()) << key;
-    EXPECT_TRUE(value == it->second) << "results.h5: " << key << " differs";
-  }
+  expect_same_outputs(ref, out, 5, {"/provenance@lanes"});
+  const auto a = h5_contents(ref / "results.h5");
   EXPECT_NE(a.find("/precision/stop_reason"), a.end());
 }
 
@@ -206,11 +192,7 @@ TEST(PrecisionStudy, ResumeOfARunInterruptedMidCaseGivesTheSameOutputs) {
   // --lanes 1: 8 + kBudget batch files in all. The first step is 16 of them (8 per case), so
   // at the interrupt after 6 both cases are mid-case (the 0 mm one runs on to kBudget).
   const auto args = study(kTmp / "precision.toml", out, {"--threads", "1", "--lanes", "1"});
-  const pid_t pid = spawn(args, kTmp / "first.log");
-  int early = -1;
-  ASSERT_TRUE(wait_for_batches(pid, ckpt, 6, &early)) << "exit " << early;
-  kill(pid, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 130) << read_file(kTmp / "first.log");
+  ASSERT_TRUE(interrupt_after_batches(args, ckpt, 6, kTmp / "first.log"));
   const std::size_t flushed = batch_files(ckpt);
   EXPECT_GE(flushed, 6u);
   EXPECT_LT(flushed, 8u + kBudget);
@@ -219,17 +201,7 @@ TEST(PrecisionStudy, ResumeOfARunInterruptedMidCaseGivesTheSameOutputs) {
   ASSERT_EQ(run_command(resume, kTmp / "resumed.log"), 0) << read_file(kTmp / "resumed.log");
   EXPECT_NE(read_file(kTmp / "resumed.log").find("already done"), std::string::npos);
   // lanes 1 vs the reference's W: compare as above, lanes exempt.
-  for (const std::string name :
-       {"realisations.csv", "precision.csv", "percentiles.csv", "exceedance.csv", "allowable.csv"})
-    EXPECT_TRUE(read_file(ref / name) == read_file(out / name)) << name << " differs";
-  const auto a = h5_contents(ref / "results.h5"), b = h5_contents(out / "results.h5");
-  EXPECT_EQ(a.size(), b.size());
-  for (const auto& [key, value] : a) {
-    if (kExemptH5.count(key) != 0 || key == "/provenance@lanes") continue;
-    const auto it = b.find(key);
-    ASSERT_NE(it, b.end()) << key;
-    EXPECT_TRUE(value == it->second) << "results.h5: " << key << " differs";
-  }
+  expect_same_outputs(ref, out, 5, {"/provenance@lanes"});
 }
 
 #ifdef TTB_HAVE_MPI

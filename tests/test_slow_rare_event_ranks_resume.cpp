@@ -69,11 +69,7 @@ TEST(RareEventStudy, ResumeGivesTheSameOutputs) {
   const fs::path ckpt = kTmp / "resumed.partial";
   fs::remove_all(out);
   fs::remove_all(ckpt);
-  const pid_t pid = spawn(study(out), kTmp / "first.log");
-  int early = -1;
-  ASSERT_TRUE(wait_for_batches(pid, ckpt, 4, &early)) << "exit " << early;
-  kill(pid, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 130) << read_file(kTmp / "first.log");
+  ASSERT_TRUE(interrupt_after_batches(study(out), ckpt, 4, kTmp / "first.log"));
   const int rc = run_command(study(out, {"--resume"}), kTmp / "resumed.log");
   ASSERT_EQ(rc, 0) << read_file(kTmp / "resumed.log");
   expect_same_outputs(ref, out, 6);
