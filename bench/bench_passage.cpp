@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bench/common.hpp"
+#include "kernels/coupled_forces.hpp"
 #include "kernels/passage.hpp"
 #include "kernels/settlement.hpp"
 
@@ -42,8 +43,11 @@ ttb::FoundationPreload dead_weight_seats(const ttb::CoupledModel& model, bool un
 // seats: -1 no seat data (bonded, no seat metrics), 0 bonded with seat forces, 1 unilateral.
 // rails: model.rails (2: the right rail gets the left one's profile minus a 0.5 mm cross-level
 // of 13 m wavelength).
+// fused: the step form (kernels/passage_step.hpp): true the fused sweep (the default), false the
+// separate passes of the loop as first written (the same numbers).
 template <class V>
-void run_passages(benchmark::State& state, double margin, int seats_mode, int rails = 1) {
+void run_passages(benchmark::State& state, double margin, int seats_mode, int rails = 1,
+                  bool fused = true) {
   constexpr std::size_t L = ttb::kLanes<V>;
   ttb::ModelParams params = bench_params(margin);
   params.rails = rails;
@@ -61,6 +65,8 @@ void run_passages(benchmark::State& state, double margin, int seats_mode, int ra
             (r == 1 ? 0.5e-3 * std::sin(2 * M_PI * x / 13.0) : 0.0);
       }
   ttb::PassageWorkspace<V> ws(model);
+  using Form = typename ttb::PassageWorkspace<V>::StepForm;
+  ws.step_form = fused ? Form::kFused : Form::kSeparatePasses;
   std::vector<ttb::PassageMetrics> out(L);
   const bool with_seats = seats_mode >= 0;
   const ttb::FoundationPreload seats =
@@ -75,6 +81,18 @@ void run_passages(benchmark::State& state, double margin, int seats_mode, int ra
   state.counters["lanes"] = static_cast<double>(L);
   state.counters["dof"] = static_cast<double>(model.n_dof());
   state.counters["steps"] = static_cast<double>(model.steps());
+  // DOFs advanced per step, averaged over the passage (vehicle, modes and the active track
+  // window of every rail): the state the roofline of docs/performance.md counts.
+  const ttb::ModelTables& T = model.tables();
+  double advanced = 0.0;
+  for (std::size_t step = 1; step <= T.steps; ++step) {
+    const ttb::detail::TrackRange w =
+        ttb::detail::active_track(T, static_cast<double>(step) * T.dt);
+    advanced += static_cast<double>(T.layout.vehicle.count + T.layout.modal.count) +
+                static_cast<double>(T.layout.rails) *
+                    static_cast<double>((w.r_hi - w.r_lo) + (w.s_hi - w.s_lo) + (w.b_hi - w.b_lo));
+  }
+  state.counters["advanced_dof"] = advanced / static_cast<double>(T.steps);
 }
 
 template <class V>
@@ -90,6 +108,13 @@ void BM_PassageSeats(benchmark::State& state) {
 template <class V>
 void BM_PassageRails(benchmark::State& state) {
   run_passages<V>(state, -1.0, 1, static_cast<int>(state.range(0)));
+}
+
+// The step forms side by side (args: fused 0|1, rails 1|2; unilateral seats, default window):
+// bench/ratios.py prints fused / separate passes, the gain of the fused sweep in this run.
+template <class V>
+void BM_PassageStep(benchmark::State& state) {
+  run_passages<V>(state, -1.0, 1, static_cast<int>(state.range(1)), state.range(0) != 0);
 }
 
 BENCHMARK_TEMPLATE(BM_Passage, double)
@@ -115,6 +140,21 @@ BENCHMARK_TEMPLATE(BM_PassageRails, ttb::Batch)
     ->ArgName("rails")
     ->Arg(1)
     ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_TEMPLATE(BM_PassageStep, double)
+    ->ArgNames({"fused", "rails"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 2})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_PassageStep, ttb::Batch)
+    ->ArgNames({"fused", "rails"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 2})
+    ->Args({1, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -7,6 +7,7 @@
   goal >= 0.75 x lanes for the passage; the micro-benchmarks show where it is lost.
 - Study: BM_Study lanes W vs 1, threads 2 vs 1 (goal >= 1.9) realisations per second.
 - Window: BM_CoupledStep/80 (default margin) vs /0 (active track window vs whole track).
+- Step form: BM_PassageStep fused:1 vs fused:0 (the fused sweep vs the separate passes).
 It only reports (exit 0 whatever the figures; 2 on unreadable input).
 """
 import json
@@ -72,6 +73,13 @@ def main():
                       f"{study[(w, th)] / study[(1, th)]:8.2f}  (goal >= {0.75 * w:.1f})")
         if (w, 2) in study:
             print(f"{'BM_Study best: realisations/s':46s} {study[(w, 2)]:8.2f}  (wall time)")
+    for v in ("double", "ttb::Batch"):
+        for rails in (1, 2):
+            a = r.get(f"BM_PassageStep<{v}>/fused:1/rails:{rails}")
+            b = r.get(f"BM_PassageStep<{v}>/fused:0/rails:{rails}")
+            if a and b:
+                print(f"{'BM_PassageStep<' + v + '> rails %d: fused / separate' % rails:46s} "
+                      f"{rate(a) / rate(b):8.2f}")
     for v in ("double", "ttb::Batch"):
         a, b = r.get(f"BM_CoupledStep<{v}>/80"), r.get(f"BM_CoupledStep<{v}>/0")
         if a and b:

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "kernels/coupled_forces.hpp"
+#include "kernels/passage_step.hpp"
 
 namespace ttb {
 namespace {
@@ -123,6 +124,7 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
   }
   // Rail r's η starts at eta + r·eta_stride (two rails, rail-major).
   const std::size_t eta_stride = eta_lane_major.size() / L.rails;
+  const detail::StepIrregularity irr{eta_lane_major.data(), eta_x0, eta_dx, eta_stride};
   V* x = ws.x.data();
   V* v = ws.v.data();
   ZhaiStepper<V>& stepper = ws.stepper;
@@ -165,6 +167,7 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
     }
   };
   detail::TrackRange entered = detail::active_track(T, T.dt);  // advanced from step 1 on
+  const std::size_t chunk = ws.fused_chunk > 0 ? ws.fused_chunk : detail::fused_chunk_nodes<V>();
   const std::size_t health_every = static_cast<std::size_t>(std::max(1, T.health_interval));
   for (std::size_t step = 1; step <= T.steps; ++step) {
     const double t = static_cast<double>(step) * T.dt;
@@ -182,18 +185,15 @@ void simulate_passage(const CoupledModel& model, std::span<const double> eta_lan
     entered.r_lo = w.r_lo;
     entered.s_lo = w.s_lo;
     entered.b_lo = w.b_lo;
-    const V* a = ws.a.data();
-    stepper.advance_keep_history(x, v, a, L.vehicle, T.dt);
-    for (std::size_t r = 0; r < L.rails; ++r) {  // the one-rail blocks, then the right rail's
-      stepper.advance_keep_history(x, v, a, w.rail(L, r), T.dt);
-      stepper.advance_keep_history(x, v, a, w.sleepers(L, r), T.dt);
-      stepper.advance_keep_history(x, v, a, w.ballast(L, r), T.dt);
+    // Zhai's update and the forces at t, fused chunk by chunk over the track (kernels/
+    // passage_step.hpp: the numbers of the separate passes, bit for bit); ws.a then holds A_{n+1}
+    // and the stepper's history A_n.
+    if (ws.step_form == PassageWorkspace<V>::StepForm::kSeparatePasses) {
+      detail::step_separate_passes<V>(T, irr, t, x, v, ws.a, stepper, P, w, seat_law);
+    } else {
+      detail::step_fused<V>(T, irr, t, x, v, ws.a, stepper, P, w, seat_law, chunk);
     }
-    stepper.advance_keep_history(x, v, a, L.modal, T.dt);  // bridge modes: always
-    stepper.end_step_swap(ws.a);  // ws.a now holds A_{n−1}: overwritten below for every DOF
     V* a_new = ws.a.data();
-    detail::compute_accelerations<V>(T, eta, eta_x0, eta_dx, t, x, v, a_new, P, w, seat_law,
-                                     eta_stride);
     ws.metrics.update(T, step, x, a_new, P);
     for (std::size_t r = 0; seats != nullptr && r < L.rails; ++r)  // rail seats r·n + s
       ws.metrics.update_seats(T, step, ws.seat_force.data(), r * L.n_sleepers + w.s_lo,

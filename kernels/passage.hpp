@@ -81,6 +81,12 @@ class PassageWorkspace {
   /// Two rails: the caller's per-sleeper FoundationPreload for the rail seats of both rails
   /// (r·n_sleepers + s), filled by simulate_passage.
   FoundationPreload rail_seats;
+  /// How simulate_passage takes a step (kernels/passage_step.hpp); both forms give the same
+  /// numbers bit for bit. The separate passes are the reference for tests and benchmarks.
+  enum class StepForm { kFused, kSeparatePasses };
+  StepForm step_form = StepForm::kFused;
+  /// Rail nodes and sleepers per chunk of the fused step; 0: detail::fused_chunk_nodes<V>().
+  std::size_t fused_chunk = 0;
 };
 
 /// Runs one passage of `model` for kLanes<V> realisations at once.

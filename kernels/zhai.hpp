@@ -146,6 +146,16 @@ class ZhaiStepper {
     a.swap(a_prev_);
     first_ = false;
   }
+  /// The fused form of the same step (kernels/passage_step.hpp): begin_step_swap(a) exchanges
+  /// `a` and the history FIRST, so the history holds A_n and `a` holds A_{n−1}; then
+  /// advance_swapped() advances any block (the arithmetic of advance_keep_history, A_n read
+  /// from the history and A_{n−1} from `a`), after which the caller may overwrite that block of
+  /// `a` with A_{n+1}; end_step() ends the step. The buffers end as after end_step_swap.
+  void begin_step_swap(std::vector<V>& a) { a.swap(a_prev_); }
+  void advance_swapped(V* x, V* v, const V* a_nm1, DofBlock block, double dt) const {
+    zhai_update(x + block.begin, v + block.begin, a_prev_.data() + block.begin, a_nm1 + block.begin,
+                block.count, dt, first_, c_);
+  }
   /// A_{n−1} per DOF (the runner's lane-health check resets failed lanes here).
   V* a_prev() { return a_prev_.data(); }
   const V* a_prev() const { return a_prev_.data(); }
