@@ -498,50 +498,90 @@ inline void deck_forces(const ModelTables& T, const V* x, const V* v, V* a, cons
   }
 }
 
-/// Two-rail deck (layout.rails = 2): the modes as deck_forces; each active bridge sleeper's
-/// two rail seats (seat points z_s ± a_s φ_s) each have a ballast element to the deck point
-/// below the sleeper, f_r = ballast_force(z_s + y_r φ_s − Σ q_j φ_j, …); the sleeper gets
-/// −(f_L + f_R)/M_s in bounce and −a_s (f_L − f_R)/I_s in roll, and every mode (f_L + f_R) φ_j:
-/// both seats sit at one deck point, bending only (no deck torsion, docs/model.md). With equal
-/// sides (f + f) = f · kRailsPerTrack exactly: deck_forces' numbers.
+/// The two-rail ballast elements sleeper ↔ deck of one span's active sleepers
+/// (deck_forces_two_rails): q, q̇ and the generalised forces Q may point into the state arrays
+/// or into local copies (span_deck_forces_two_rails); the arithmetic is the same.
 template <class V>
-inline void deck_forces_two_rails(const ModelTables& T, const V* x, const V* v, V* a,
-                                  const TrackRange& win, const SeatForces<V>& seats = {}) {
+inline void sweep_span_sleepers_two_rails(const ModelTables& T, const SpanTables& sp,
+                                          std::size_t nm, const V* q, const V* qd, V* Q, const V* x,
+                                          const V* v, V* a, const TrackRange& win,
+                                          const SeatForces<V> (&side_seats)[2]) {
   const StateLayout& L = T.layout;
   const std::size_t ns = L.n_sleepers;
   const SpringDamper& ballast = T.track.ballast;
   const double inv_ms = ns > 0 ? T.inv_mass[L.sleeper_bounce(0)] : 0.0;
   const double as_inv_is = ns > 0 ? T.seat_half_spacing * T.inv_mass[L.sleeper_roll(0)] : 0.0;
+  const std::size_t s0 = std::max(sp.sleeper_begin, win.s_lo);
+  const std::size_t s1 = std::min(sp.sleeper_end, win.s_hi);
+  for (std::size_t s = s0; s < s1; ++s) {
+    const double* phi = &sp.phi[(s - sp.sleeper_begin) * nm];
+    V zd(0.0), vd(0.0);
+    for (std::size_t j = 0; j < nm; ++j) {
+      zd = zd + q[j] * phi[j];
+      vd = vd + qd[j] * phi[j];
+    }
+    const std::size_t sq = L.sleeper_bounce(s), sr = L.sleeper_roll(s);
+    V f[2];
+    for (std::size_t r = 0; r < 2; ++r) {
+      const double y = r == 0 ? T.seat_half_spacing : -T.seat_half_spacing;
+      const V zs = x[sq] + x[sr] * y, vs = v[sq] + v[sr] * y;
+      f[r] = ballast_force<V>(zs - zd, vs - vd, ballast.k_n_m, ballast.c_n_s_m, side_seats[r], s);
+    }
+    const V f2 = f[0] + f[1];
+    a[sq] = a[sq] - f2 * inv_ms;
+    a[sr] = a[sr] - (f[0] - f[1]) * as_inv_is;
+    for (std::size_t j = 0; j < nm; ++j) Q[j] = Q[j] + f2 * phi[j];
+  }
+}
+
+/// One span of deck_forces_two_rails with q, q̇ and Q in local arrays (span_deck_forces' rule:
+/// kModes > 0 modes fixed at compile time, 0: sp.n_modes ≤ kDeckLocalModes at run time; the
+/// operations and their order are those of the loop through the state, bit for bit).
+template <class V, std::size_t kModes>
+inline void span_deck_forces_two_rails(const ModelTables& T, const SpanTables& sp, const V* x,
+                                       const V* v, V* a, const TrackRange& win,
+                                       const SeatForces<V> (&side_seats)[2]) {
+  constexpr std::size_t kCap = kModes > 0 ? kModes : kDeckLocalModes;
+  const std::size_t nm = kModes > 0 ? kModes : static_cast<std::size_t>(sp.n_modes);
+  V q[kCap], qd[kCap], Q[kCap];
+  for (std::size_t j = 0; j < nm; ++j) {
+    q[j] = x[sp.mode_begin + j];
+    qd[j] = v[sp.mode_begin + j];
+    const double w = sp.omega[j];
+    Q[j] = -(q[j] * (w * w) + qd[j] * (2.0 * sp.zeta[j] * w));
+  }
+  sweep_span_sleepers_two_rails<V>(T, sp, nm, q, qd, Q, x, v, a, win, side_seats);
+  for (std::size_t j = 0; j < nm; ++j) a[sp.mode_begin + j] = Q[j];  // modal mass 1
+}
+
+/// Two-rail deck (layout.rails = 2): the modes as deck_forces; each active bridge sleeper's
+/// two rail seats (seat points z_s ± a_s φ_s) each have a ballast element to the deck point
+/// below the sleeper, f_r = ballast_force(z_s + y_r φ_s − Σ q_j φ_j, …); the sleeper gets
+/// −(f_L + f_R)/M_s in bounce and −a_s (f_L − f_R)/I_s in roll, and every mode (f_L + f_R) φ_j:
+/// both seats sit at one deck point, bending only (no deck torsion, docs/model.md). With equal
+/// sides (f + f) = f · kRailsPerTrack exactly: deck_forces' numbers. One span at a time, its
+/// modal state in local arrays as deck_forces does (more than kDeckLocalModes modes: through the
+/// state arrays, the same arithmetic).
+template <class V>
+inline void deck_forces_two_rails(const ModelTables& T, const V* x, const V* v, V* a,
+                                  const TrackRange& win, const SeatForces<V>& seats = {}) {
+  const std::size_t ns = T.layout.n_sleepers;
   const SeatForces<V> side_seats[2] = {seats_of_rail(seats, 0, ns), seats_of_rail(seats, 1, ns)};
   for (const SpanTables& sp : T.spans) {
     const std::size_t nm = static_cast<std::size_t>(sp.n_modes);
-    const V* q = x + sp.mode_begin;
-    const V* qd = v + sp.mode_begin;
-    V* Q = a + sp.mode_begin;  // modal mass 1: generalised force = acceleration
-    for (std::size_t j = 0; j < nm; ++j) {
-      const double w = sp.omega[j];
-      Q[j] = -(q[j] * (w * w) + qd[j] * (2.0 * sp.zeta[j] * w));
-    }
-    const std::size_t s0 = std::max(sp.sleeper_begin, win.s_lo);
-    const std::size_t s1 = std::min(sp.sleeper_end, win.s_hi);
-    for (std::size_t s = s0; s < s1; ++s) {
-      const double* phi = &sp.phi[(s - sp.sleeper_begin) * nm];
-      V zd(0.0), vd(0.0);
+    if (nm == 8) {  // the default solver.modes_per_span
+      span_deck_forces_two_rails<V, 8>(T, sp, x, v, a, win, side_seats);
+    } else if (nm <= kDeckLocalModes) {
+      span_deck_forces_two_rails<V, 0>(T, sp, x, v, a, win, side_seats);
+    } else {
+      const V* q = x + sp.mode_begin;
+      const V* qd = v + sp.mode_begin;
+      V* Q = a + sp.mode_begin;  // modal mass 1: generalised force = acceleration
       for (std::size_t j = 0; j < nm; ++j) {
-        zd = zd + q[j] * phi[j];
-        vd = vd + qd[j] * phi[j];
+        const double w = sp.omega[j];
+        Q[j] = -(q[j] * (w * w) + qd[j] * (2.0 * sp.zeta[j] * w));
       }
-      const std::size_t sq = L.sleeper_bounce(s), sr = L.sleeper_roll(s);
-      V f[2];
-      for (std::size_t r = 0; r < 2; ++r) {
-        const double y = r == 0 ? T.seat_half_spacing : -T.seat_half_spacing;
-        const V zs = x[sq] + x[sr] * y, vs = v[sq] + v[sr] * y;
-        f[r] = ballast_force<V>(zs - zd, vs - vd, ballast.k_n_m, ballast.c_n_s_m, side_seats[r], s);
-      }
-      const V f2 = f[0] + f[1];
-      a[sq] = a[sq] - f2 * inv_ms;
-      a[sr] = a[sr] - (f[0] - f[1]) * as_inv_is;
-      for (std::size_t j = 0; j < nm; ++j) Q[j] = Q[j] + f2 * phi[j];
+      sweep_span_sleepers_two_rails<V>(T, sp, nm, q, qd, Q, x, v, a, win, side_seats);
     }
   }
 }
