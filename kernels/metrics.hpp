@@ -25,12 +25,20 @@
 ///   low-pass), beside the filtered ones: the raw values see every frequency the model carries,
 ///   so they are the quantities a discretisation convergence check measures (docs/model.md).
 /// - Contact loss: count of transitions from P > 0 to P = 0 (δ ≤ 0) inside the window and the
-///   time spent without contact, both summed over wheels.
+///   time spent without contact, both summed over the train's physical wheels (two per
+///   wheelset; see "Counts" below).
 /// - Rail seats (update_seats, when the passage has a FoundationPreload): the peak foundation
 ///   force F over the active sleepers, N, and, with unilateral ballast, the hanging-sleeper
 ///   impacts: at the seats that hang in the static state (gap > 0), the count of transitions
-///   from open (F = 0) to contact (F > 0) inside the window, summed over those sleepers, and
-///   the peak F among them, N.
+///   from open (F = 0) to contact (F > 0) inside the window, summed over the physical rail
+///   seats (two per sleeper), and the peak F among them, N.
+/// - Counts: contact losses and seat closures are counted per physical wheel and per physical
+///   rail seat, whatever the rail count. With two rails each is modelled; with one rail the
+///   modelled wheel stands for both wheels of its wheelset and the modelled seat for both rail
+///   seats of its sleeper (the symmetric half of the track), so each of its events counts
+///   twice and each of its out-of-contact times is added twice in a row, the order in which the
+///   two-rail sum adds a left and a right wheel (2k, 2k + 1). Symmetric two-rail input
+///   therefore gives the one-rail counts and duration bit for bit.
 ///
 /// Lane health (docs/architecture.md, docs/model.md): check_health() flags lanes whose state is
 /// non-finite or whose displacement from the static equilibrium the run starts from,
@@ -128,6 +136,9 @@ class MetricAccumulator {
   std::size_t n_wheels() const { return n_wheels_; }
   /// Modelled rails (1 or 2).
   std::size_t rails() const { return rails_; }
+  /// Physical wheels (rail seats) one modelled wheel (seat) stands for: 2 with one rail (the
+  /// symmetric half), 1 with two. The contact-loss and seat-closure counts use it.
+  std::size_t sides_per_modelled() const { return rails_ == 1 ? 2 : 1; }
   /// P₀ of wheel w, N.
   double static_load(std::size_t w) const { return static_load_[w]; }
 
@@ -330,9 +341,14 @@ class MetricAccumulator {
         if (first || Pbar + dmin < pmin) pmin = Pbar + dmin;
         if (first || Pbar + dmax > pmax) pmax = Pbar + dmax;
         first = false;
-        m.contact_loss_count +=
+        // Per physical wheel ("Counts" in the file comment): a one-rail wheel is two.
+        const int count =
             static_cast<int>(std::lround(ops::lane(acc_[wheel_slot(kLossCount, k)], l)));
-        m.contact_loss_duration_s += ops::lane(acc_[wheel_slot(kLossTime, k)], l);
+        const double time_out = ops::lane(acc_[wheel_slot(kLossTime, k)], l);
+        for (std::size_t side = 0; side < sides_per_modelled(); ++side) {
+          m.contact_loss_count += count;
+          m.contact_loss_duration_s += time_out;
+        }
       }
       m.min_wheel_load_N = pmin;
       m.max_wheel_load_N = pmax;
@@ -346,6 +362,7 @@ class MetricAccumulator {
                                             ops::lane(acc_[wheelset_slot(kRawWheelsetRate, k)], l));
       }
       m.hanging_sleeper_impacts =
+          static_cast<int>(sides_per_modelled()) *
           static_cast<int>(std::lround(ops::lane(acc_[track_slot(kHangingImpacts)], l)));
       m.hanging_seat_force_N = ops::lane(acc_[track_slot(kHangingSeatForce)], l);
       m.peak_seat_force_N = ops::lane(acc_[track_slot(kPeakSeatForce)], l);

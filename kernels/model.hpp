@@ -85,13 +85,16 @@ struct PassageMetrics {
   double deck_deflection_to_span = 0.0;        ///< max over spans of max|w(L/2)| / L, -
   std::vector<double> deck_disp_mm_per_span;   ///< per span, mm
   std::vector<double> deck_acc_m_s2_per_span;  ///< per span, m/s²
-  int contact_loss_count = 0;                  ///< transitions into δ ≤ 0, summed over wheels
-  double contact_loss_duration_s = 0.0;        ///< time out of contact summed over wheels, s
+  /// Transitions into δ ≤ 0, summed over the physical wheels (two per wheelset: with one
+  /// modelled rail each modelled wheel's loss counts twice; kernels/metrics.hpp "Counts")
+  int contact_loss_count = 0;
+  double contact_loss_duration_s = 0.0;  ///< time out of contact summed likewise, s
   double min_wheel_load_N = 0.0;               ///< smallest low-passed wheel load, N
   double max_wheel_load_N = 0.0;               ///< largest low-passed wheel load, N
   /// Hanging-sleeper impacts: at the rail seats that hang in the static state (gap > 0),
-  /// transitions from open to contact, summed over those sleepers (0 with bonded ballast or no
-  /// hanging sleeper; kernels/seat_contact.hpp).
+  /// transitions from open to contact, summed over the physical rail seats (two per sleeper:
+  /// with one modelled rail each closure counts twice), 0 with bonded ballast or no hanging
+  /// sleeper (kernels/seat_contact.hpp).
   int hanging_sleeper_impacts = 0;
   double hanging_seat_force_N = 0.0;  ///< largest foundation force at a hanging seat, N
   double peak_seat_force_N = 0.0;     ///< largest foundation force under any rail seat, N

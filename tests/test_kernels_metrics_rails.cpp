@@ -9,6 +9,9 @@
 // - a wheelset that unloads both wheels together has rate exactly 0, per car the maximum of
 //   its wheelsets is reported;
 // - rails = 1 reads one load per wheelset and reports no wheelset rate;
+// - contact losses are counted per physical wheel: symmetric two-rail loads give the one-rail
+//   count and duration bit for bit (a one-rail wheel stands for both wheels of its wheelset),
+//   a loss of the left wheels alone counts half of it;
 // - an 8-lane batch gives every lane the double accumulator's metrics bit for bit.
 #include <gtest/gtest.h>
 
@@ -209,6 +212,69 @@ TEST(KernelsMetricsRails, OneRailReadsOneLoadPerWheelsetAndReportsNoRate) {
   }
   EXPECT_EQ(m.wheel_load_reduction_raw, left_raw);
   EXPECT_LE(m.wheel_load_reduction_raw, r.wheel_raw);
+}
+
+// Contact-loss count and duration of the accumulator (rails 1 or 2) fed, at rest, the loads
+// load(n, k, side) of wheelset k (side 0 left, 1 right; one rail reads side 0).
+template <class Load>
+ttb::PassageMetrics contact_run(const ttb::CoupledModel& model, std::size_t rails, Load load) {
+  const ttb::ModelTables& T = model.tables();
+  ttb::MetricAccumulator<double> acc(model, rails);
+  std::vector<double> x(T.initial_x), a(T.layout.n_dof, 0.0), P(acc.n_wheels());
+  acc.reset(T, x.data());
+  for (std::size_t n = 0; n <= T.steps; ++n) {
+    for (std::size_t w = 0; w < P.size(); ++w) P[w] = load(n, w / rails, w % rails);
+    acc.update(T, n, x.data(), a.data(), P.data());
+  }
+  ttb::PassageMetrics m;
+  acc.finish(T, std::span<ttb::PassageMetrics>(&m, 1));
+  return m;
+}
+
+TEST(KernelsMetricsRails, ContactLossIsCountedPerWheel) {
+  // Every wheelset k unloads as P₀ max(0, 1 − 1.3 sin(2π 3 Hz t + k)): out of contact for a
+  // part of every period. One rail: the modelled wheel stands for both wheels of the wheelset,
+  // which lose contact together, so each transition counts twice (kernels/metrics.hpp
+  // "Counts"). Symmetric two-rail loads: both wheels modelled, each counts once: the same
+  // count, and the same duration bit for bit (each one-rail time is added twice in a row, the
+  // order of the two-rail sum's left and right wheel). Left wheels alone lifting (the right
+  // ones at P₀(1 + 0.3 sin), never 0): half the count.
+  const ttb::CoupledModel model(small_params(), 200.0 / 3.6);
+  const ttb::ModelTables& T = model.tables();
+  const auto lifting = [&T](std::size_t n, std::size_t k) {
+    const double t = static_cast<double>(n) * T.dt;
+    const double s = std::sin(2.0 * std::numbers::pi * 3.0 * t + static_cast<double>(k));
+    return T.wheel_static_load[k] * std::max(0.0, 1.0 - 1.3 * s);
+  };
+  const auto steady = [&T](std::size_t n, std::size_t k) {
+    const double t = static_cast<double>(n) * T.dt;
+    const double s = std::sin(2.0 * std::numbers::pi * 3.0 * t + static_cast<double>(k));
+    return T.wheel_static_load[k] * (1.0 + 0.3 * s);
+  };
+  const auto symmetric = [&](std::size_t n, std::size_t k, std::size_t) { return lifting(n, k); };
+  const auto left_only = [&](std::size_t n, std::size_t k, std::size_t side) {
+    return side == 0 ? lifting(n, k) : steady(n, k);
+  };
+  // Independent count of the 1 → 0 transitions of the wheelsets' histories in the window.
+  int transitions = 0;
+  for (std::size_t k = 0; k < T.n_wheels; ++k)
+    for (std::size_t n = T.window_begin; n < T.window_end; ++n)
+      transitions += n > 0 && lifting(n - 1, k) > 0.0 && !(lifting(n, k) > 0.0);
+  ASSERT_GT(transitions, 0);
+  const ttb::PassageMetrics one = contact_run(model, 1, symmetric);
+  const ttb::PassageMetrics two = contact_run(model, 2, symmetric);
+  const ttb::PassageMetrics left = contact_run(model, 2, left_only);
+  EXPECT_EQ(one.contact_loss_count, 2 * transitions);
+  EXPECT_EQ(two.contact_loss_count, one.contact_loss_count);
+  EXPECT_EQ(two.contact_loss_duration_s, one.contact_loss_duration_s);
+  EXPECT_GT(two.contact_loss_duration_s, 0.0);
+  EXPECT_EQ(left.contact_loss_count, transitions);
+  // Each wheel's time is the same recursive sum in both runs; the totals add the left wheels'
+  // times once (8 terms, sum S_L) and the one-rail ones twice (16 terms, 2 S_L). Recursive
+  // summation of N terms errs by at most (N − 1) u S (Higham 2002, §4.2): |2 fl(S_L) − 2 S_L|
+  // ≤ 14 u S_L and |fl(one) − 2 S_L| ≤ 30 u S_L, together 22 u of the one-rail total; 32 u.
+  EXPECT_NEAR(2.0 * left.contact_loss_duration_s, one.contact_loss_duration_s,
+              32.0 * 0x1p-53 * one.contact_loss_duration_s);
 }
 
 TEST(KernelsMetricsRails, BadRailCountOrStaticLoadsAreRefused) {

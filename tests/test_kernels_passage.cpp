@@ -201,8 +201,10 @@ TEST(Passage, WiderCountingWindowNeverLowersAPeak) {
 TEST(Passage, ContactLossIsCountedAndTimedConsistentlyWithTheHistory) {
   // An 8 mm irregularity at 4.3 m wavelength (and the rest of the sum, ×8 mm) at 220 km/h
   // unloads the wheels completely now and then. The metric counts transitions into P = 0
-  // inside the window and sums the time at P = 0; the history (every step, lane 0) must
-  // show the same number of 1 → 0 transitions and the same time at zero.
+  // inside the window and sums the time at P = 0 per physical wheel; the history (every step,
+  // lane 0) records the one-rail model's wheel of each wheelset, which stands for both of its
+  // wheels (kernels/metrics.hpp "Counts"), so the metric is twice its 1 → 0 transitions and
+  // twice its time at zero.
   ttb::ModelParams p = small_params();
   const ttb::CoupledModel model(p, 220.0 / 3.6);
   const PassageRun r = run(p, 220.0, 8e-3, 1);
@@ -218,13 +220,15 @@ TEST(Passage, ContactLossIsCountedAndTimedConsistentlyWithTheHistory) {
       if (!now) time_out += T.dt;
     }
   }
-  EXPECT_EQ(r.m.contact_loss_count, transitions);
+  EXPECT_EQ(r.m.contact_loss_count, 2 * transitions);
   // Sum of the same N values dt in a different order: round-off only. Recursive summation of
   // N terms errs by at most (N − 1) u S (u = 2⁻⁵³, S the sum; Higham, Accuracy and Stability of
   // Numerical Algorithms, 2002, §4.2), so the two sums differ by at most 2 N u S (measured
-  // 2.0e-12 s for N ≈ 7.4e4 terms of Δt = 7.6e-5 s, bound 9.1e-11 s).
+  // 2.0e-12 s for N ≈ 7.4e4 terms of Δt = 7.6e-5 s, bound 9.1e-11 s); the metric's 2N terms
+  // (each wheel's time twice) against 2·time_out (exact doubling): 4 N u S.
   const double n_terms = time_out / T.dt;
-  EXPECT_NEAR(r.m.contact_loss_duration_s, time_out, 2.0 * n_terms * 0x1p-53 * time_out);
+  EXPECT_NEAR(r.m.contact_loss_duration_s, 2.0 * time_out,
+              4.0 * n_terms * 0x1p-53 * 2.0 * time_out);
   EXPECT_GT(r.m.contact_loss_duration_s, 0.0);
   EXPECT_GT(r.m.wheel_load_reduction, 0.9);  // the filtered load reaches (near) zero
 }

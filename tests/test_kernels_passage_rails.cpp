@@ -1,10 +1,10 @@
 // The two-rail passage (model.rails = 2; docs/architecture.md "Two rails", docs/validation.md):
 // - symmetric input (no cross-level, laterally symmetric cars) reproduces the one-rail passage
 //   over a bridge with a settled pier, every metric bit for bit (the design's rule: sides are
-//   added before they are scaled, so x + x = 2x and (2f)·fl(1/(2m)) = f·fl(1/m) are exact); the
-//   two sums over wheels or rail seats (contact-loss count and duration, hanging-sleeper
-//   impacts) count both rails and are exactly twice the one-rail sums; the state keeps both
-//   rails equal and every roll DOF zero;
+//   added before they are scaled, so x + x = 2x and (2f)·fl(1/(2m)) = f·fl(1/m) are exact),
+//   the counts over wheels or rail seats (contact-loss count and duration, hanging-sleeper
+//   impacts) included: they are per physical wheel and seat, a one-rail one standing for two
+//   (kernels/metrics.hpp "Counts"); the state keeps both rails equal and every roll DOF zero;
 // - the static state: every wheel load equals its static value, zero roll, at rest;
 // - a pure cross-level sine: left and right wheel loads antisymmetric about P0 to second order
 //   in the amplitude;
@@ -72,9 +72,7 @@ Passage run(const ttb::CaseSetup& setup, std::size_t j, std::uint64_t k) {
   return {out[0], ws.x};
 }
 
-// count: how many modelled wheels / rail seats `two` counts per one of `one` (1 or 2).
-void expect_same_metrics(const ttb::PassageMetrics& one, const ttb::PassageMetrics& two,
-                         int count = 2) {
+void expect_same_metrics(const ttb::PassageMetrics& one, const ttb::PassageMetrics& two) {
   EXPECT_EQ(two.status, one.status);
   EXPECT_EQ(two.wheel_load_reduction, one.wheel_load_reduction);
   EXPECT_EQ(two.wheel_load_reduction_per_car, one.wheel_load_reduction_per_car);
@@ -94,13 +92,11 @@ void expect_same_metrics(const ttb::PassageMetrics& one, const ttb::PassageMetri
   EXPECT_EQ(two.wheel_load_reduction_raw, one.wheel_load_reduction_raw);
   EXPECT_EQ(two.carbody_acc_raw_m_s2, one.carbody_acc_raw_m_s2);
   EXPECT_EQ(two.deck_acc_raw_m_s2, one.deck_acc_raw_m_s2);
-  // Sums over wheels / rail seats: with two rails both rails count.
-  EXPECT_EQ(two.contact_loss_count, count * one.contact_loss_count);
-  EXPECT_EQ(two.hanging_sleeper_impacts, count * one.hanging_sleeper_impacts);
-  // The duration is a sum of per-wheel durations in another order (each wheel's twice):
-  // re-ordering 2n positive terms changes the sum by at most 2n eps relative (n = 8 wheels).
-  EXPECT_NEAR(two.contact_loss_duration_s, count * one.contact_loss_duration_s,
-              16.0 * 2.3e-16 * two.contact_loss_duration_s);
+  // Per physical wheel / rail seat: the one-rail wheel's time is added twice in a row, the
+  // two-rail sum's order (left, right), so even the duration is equal bit for bit.
+  EXPECT_EQ(two.contact_loss_count, one.contact_loss_count);
+  EXPECT_EQ(two.hanging_sleeper_impacts, one.hanging_sleeper_impacts);
+  EXPECT_EQ(two.contact_loss_duration_s, one.contact_loss_duration_s);
 }
 
 }  // namespace
@@ -312,7 +308,7 @@ TEST(PassageRails, LanesEqualTheScalarPathWithCrossLevel) {
     SCOPED_TRACE("lane " + std::to_string(l));
     const Passage p = run(setup, j, ks[l]);
     EXPECT_GT(p.m.wheel_load_reduction, 0.0);
-    expect_same_metrics(p.m, out[l], 1);
+    expect_same_metrics(p.m, out[l]);
     EXPECT_EQ(out[l].contact_loss_duration_s, p.m.contact_loss_duration_s);
   }
 }
