@@ -6,7 +6,8 @@
 # the full classic grid is
 #   REALISATIONS=1000 SPEEDS="160, 180, 200, 220" VALUES="0, 5, 10, 15, 20, 25, 30" \
 #     scripts/settlement-sensitivity.sh results/sensitivity-full
-# Needs build/release/ttb (scripts/build.sh release ttb). THREADS sets --threads.
+# Needs build/release/ttb (scripts/build.sh release ttb). THREADS sets --threads. RAILS sets
+# model.rails (default 1: the page's figures are of the one-rail model; classic.toml has 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/sensitivity}
@@ -14,6 +15,7 @@ realisations=${REALISATIONS:-32}
 speeds=${SPEEDS:-220}
 values=${VALUES:-0, 10, 20, 30}
 threads=${THREADS:-2}
+rails=${RAILS:-1}
 ttb=build/release/ttb
 [[ -x $ttb ]] || { echo "settlement-sensitivity: $ttb missing (scripts/build.sh release ttb)" >&2; exit 2; }
 mkdir -p "$out"
@@ -26,6 +28,7 @@ for case_support in pier:4 abutment:0; do
     # classic.toml with the grid, the settled support and the support model replaced.
     sed -e "s/^name = .*/name = \"$name\"/" \
         -e "s/^speeds_kmh = .*/speeds_kmh = [$speeds]/" \
+        -e "s/^rails = .*/rails = $rails/" \
         -e "s/^supports = .*/supports = [$support]/" \
         -e "s/^values_mm = .*/values_mm = [$values]\nmodel = \"$model\"/" \
         -e "s/^plots = .*/plots = false/" \

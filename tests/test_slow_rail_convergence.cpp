@@ -146,6 +146,9 @@ void print_table(const ttb::Study& base, const std::vector<double>& speeds, doub
 ttb::Study classic_study() {
   ttb::Study s = ttb::load_study(std::string(TTB_SOURCE_DIR) + "/examples/classic.toml");
   s.settlement.values_mm = {0.0, 30.0};
+  // The documented table is of the one-rail model (the example file has model.rails = 2 since
+  // the two-rail model became its default); the rail grid is the same per rail in both.
+  s.model.rails = 1;
   return s;
 }
 
