@@ -1,11 +1,15 @@
 // The 17-DOF car with roll (kernels/vehicle_roll.hpp): its vertical block is the 10-DOF car,
 // roll decouples for a symmetric car, rigid roll is free, the static wheel loads are the
 // 10-DOF ones with zero roll, a carbody roll moment is shared by the wheelsets as statics
-// demands, and the roll frequencies on rigid track equal the closed form.
+// demands, and the roll frequencies on rigid track and of the free car (the whole 7×7 roll
+// block, wheelset rows included) equal the closed forms.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -170,6 +174,56 @@ TEST(VehicleRoll, RollFrequenciesOnRigidTrackAreTheClosedForm) {
     const double series_hz = std::sqrt(2 * ks * kp / (ks + kp) / c.r.carbody_roll_inertia) / two_pi;
     // The bogie's inertia enters the low root as I_t/I_c·O(1) = 1e-9·0.02 relative.
     EXPECT_NEAR(ttb::car_roll_frequencies(c.p, light).carbody_hz, series_hz, 1e-9 * series_hz);
+  }
+}
+
+TEST(VehicleRoll, FreeCarRollBlockEigenvaluesAreTheClosedForm) {
+  // The free car (no track): the 7×7 roll block (φ_c, φ_t1, φ_t2, φ_w1..φ_w4) of K and M, the
+  // wheelset rows included, which the test above (wheelsets held) does not see. Per bogie
+  // K_s = 2 k_s b₂² to the carbody; per wheelset k_w = 2 k_p b₁² to its bogie. By the car's
+  // fore–aft and in-bogie symmetry the 7 modes split into
+  //  (a) the two wheelsets of one bogie in antiphase, bogie and carbody still: λ = k_w/I_w,
+  //      once per bogie;
+  //  (b) the bogies in antiphase, each with its wheelsets in phase, carbody still:
+  //      I_t φ̈_t = −K_s φ_t − 2k_w(φ_t − φ_w), I_w φ̈_w = −k_w(φ_w − φ_t), so
+  //      I_t I_w λ² − ((K_s + 2k_w) I_w + k_w I_t) λ + K_s k_w = 0;
+  //  (c) everything in phase: A = M⁻¹K on (φ_c, φ_t, φ_w) has the rigid roll λ = 0 and the roots
+  //      of λ² − tr(A) λ + E₂ = 0, tr(A) = 2K_s/I_c + (K_s + 2k_w)/I_t + k_w/I_w and E₂ (the
+  //      sum of A's principal 2×2 minors) = 4K_s k_w/(I_c I_t) + 2K_s k_w/(I_c I_w) + K_s k_w/(I_t I_w).
+  for (const Car& c : builtin_cars()) {
+    const ttb::RollCarMatrices m = ttb::assemble_car_roll(c.p, c.r);
+    constexpr int n = ttb::kRollCarDofs - ttb::kCarDofs;  // 7
+    const Eigen::Matrix<double, n, n> k = m.stiffness.bottomRightCorner<n, n>();
+    const Eigen::Matrix<double, n, n> mass = m.mass.tail<n>().asDiagonal();
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<double, n, n>> es(k, mass);
+    const Eigen::Matrix<double, n, 1> lambda = es.eigenvalues();  // ascending
+
+    const double ks = 2 * c.p.secondary_stiffness * std::pow(c.r.secondary_half_spacing, 2);
+    const double kw = 2 * c.p.primary_stiffness * std::pow(c.r.primary_half_spacing, 2);
+    const double ic = c.r.carbody_roll_inertia, it = c.r.bogie_roll_inertia;
+    const double iw = c.r.wheelset_roll_inertia;
+    // Roots of a λ² − b λ + e = 0 (b, e > 0, real roots), the small one without cancellation.
+    auto roots = [](double a, double b, double e) {
+      const double big = (b + std::sqrt(b * b - 4 * a * e)) / (2 * a);
+      return std::array<double, 2>{e / (a * big), big};
+    };
+    const auto mb = roots(it * iw, (ks + 2 * kw) * iw + kw * it, ks * kw);
+    const double tr = 2 * ks / ic + (ks + 2 * kw) / it + kw / iw;
+    const double e2 = 4 * ks * kw / (ic * it) + 2 * ks * kw / (ic * iw) + ks * kw / (it * iw);
+    const auto mc = roots(1.0, tr, e2);
+    std::array<double, n> closed = {0.0, mc[0], mc[1], mb[0], mb[1], kw / iw, kw / iw};
+    std::sort(closed.begin(), closed.end());
+    // Backward-stable solver: |Δλ| ≤ c n ε λ_max (n = 7, c ≈ 1; take 10 n), absolute, so the
+    // rigid roll's 0 is met to the same bound. The closed forms err by a few ε relative.
+    const double tol = 10.0 * n * kEps * lambda.maxCoeff();
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(lambda[i], closed[static_cast<std::size_t>(i)], tol) << c.p.name << " mode " << i;
+    const double two_pi = 2 * std::numbers::pi;
+    std::printf(
+        "%s free car: in-phase roll %.3f / %.2f Hz, bogies antiphase %.2f / %.2f Hz, wheelsets "
+        "antiphase %.2f Hz\n",
+        c.p.name.c_str(), std::sqrt(mc[0]) / two_pi, std::sqrt(mc[1]) / two_pi,
+        std::sqrt(mb[0]) / two_pi, std::sqrt(mb[1]) / two_pi, std::sqrt(kw / iw) / two_pi);
   }
 }
 
