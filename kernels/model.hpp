@@ -89,8 +89,8 @@ struct PassageMetrics {
   /// modelled rail each modelled wheel's loss counts twice; kernels/metrics.hpp "Counts")
   int contact_loss_count = 0;
   double contact_loss_duration_s = 0.0;  ///< time out of contact summed likewise, s
-  double min_wheel_load_N = 0.0;               ///< smallest low-passed wheel load, N
-  double max_wheel_load_N = 0.0;               ///< largest low-passed wheel load, N
+  double min_wheel_load_N = 0.0;         ///< smallest low-passed wheel load, N
+  double max_wheel_load_N = 0.0;         ///< largest low-passed wheel load, N
   /// Hanging-sleeper impacts: at the rail seats that hang in the static state (gap > 0),
   /// transitions from open to contact, summed over the physical rail seats (two per sleeper:
   /// with one modelled rail each closure counts twice), 0 with bonded ballast or no hanging

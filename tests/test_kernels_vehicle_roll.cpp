@@ -188,8 +188,9 @@ TEST(VehicleRoll, FreeCarRollBlockEigenvaluesAreTheClosedForm) {
   //      I_t φ̈_t = −K_s φ_t − 2k_w(φ_t − φ_w), I_w φ̈_w = −k_w(φ_w − φ_t), so
   //      I_t I_w λ² − ((K_s + 2k_w) I_w + k_w I_t) λ + K_s k_w = 0;
   //  (c) everything in phase: A = M⁻¹K on (φ_c, φ_t, φ_w) has the rigid roll λ = 0 and the roots
-  //      of λ² − tr(A) λ + E₂ = 0, tr(A) = 2K_s/I_c + (K_s + 2k_w)/I_t + k_w/I_w and E₂ (the
-  //      sum of A's principal 2×2 minors) = 4K_s k_w/(I_c I_t) + 2K_s k_w/(I_c I_w) + K_s k_w/(I_t I_w).
+  //      of λ² − tr(A) λ + E₂ = 0, tr(A) = 2K_s/I_c + (K_s + 2k_w)/I_t + k_w/I_w and E₂, the
+  //      sum of A's principal 2×2 minors, = 4K_s k_w/(I_c I_t) + 2K_s k_w/(I_c I_w)
+  //      + K_s k_w/(I_t I_w).
   for (const Car& c : builtin_cars()) {
     const ttb::RollCarMatrices m = ttb::assemble_car_roll(c.p, c.r);
     constexpr int n = ttb::kRollCarDofs - ttb::kCarDofs;  // 7
