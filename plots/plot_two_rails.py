@@ -3,8 +3,8 @@
 scripts/two-rails.sh (OUT/rails-1/ and OUT/rails-2/: percentiles.csv, realisations.csv), prints
 markdown tables of P50 / P95 of the wheel-unloading metrics per speed, rail count and settlement,
 and the paired per-realisation comparison (realisation k has the same vertical irregularity in
-both runs), and draws P50 and P95 (with the P95 confidence interval) against settlement: one
-row per speed, one panel per metric, one colour per rail count.
+both runs), and draws P50 and P95 (and the P5-P95 band) against settlement: one row per
+speed, one panel per metric, one colour per rail count.
 
 usage: plot_two_rails.py OUT [--png-dir DIR]
 """
@@ -30,7 +30,7 @@ def read_rows(path):
 
 
 def load(out):
-    pct = {}  # (rails, speed, metric) -> sorted [(settlement, p50, p95, p95_lo, p95_hi, n)]
+    pct = {}  # (rails, speed, metric) -> sorted [(settlement, p50, p95, p05, n)]
     real = {}  # (rails, speed, settlement, realisation) -> row of realisations.csv
     for rails in RAILS:
         d = os.path.join(out, f"rails-{rails}")
@@ -41,7 +41,7 @@ def load(out):
             key = (rails, float(r["speed_kmh"]), r["metric"])
             pct.setdefault(key, []).append(
                 (float(r["settlement_mm"]), float(r["p50"]), float(r["p95"]),
-                 float(r["p95_ci_low"]), float(r["p95_ci_high"]), int(r["n"])))
+                 float(r["p05"]), int(r["n"])))
         for r in read_rows(os.path.join(d, "realisations.csv")):
             if r["status"] != "ok":
                 continue
@@ -110,7 +110,7 @@ def draw(pct, speeds, path):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(len(speeds), len(METRICS), figsize=(4.4 * len(METRICS),
                                                                  3.3 * len(speeds)),
-                             squeeze=False, sharey="col")
+                             squeeze=False)
     colours = {1: "C0", 2: "C3"}
     names = {1: "one rail", 2: "two rails"}
     for i, speed in enumerate(speeds):
@@ -122,15 +122,16 @@ def draw(pct, speeds, path):
                     ax.plot([], [], "-", color=colours[rl], label=f"{names[rl]}: 0 by construction")
                     continue
                 s = [r[0] for r in rows]
-                ax.fill_between(s, [r[3] for r in rows], [r[4] for r in rows],
+                ax.fill_between(s, [r[3] for r in rows], [r[2] for r in rows],
                                 color=colours[rl], alpha=0.15, lw=0)
                 ax.plot(s, [r[1] for r in rows], "-o", color=colours[rl], ms=3,
                         label=f"{names[rl]} P50")
                 ax.plot(s, [r[2] for r in rows], "--s", color=colours[rl], ms=3, lw=1,
-                        label=f"{names[rl]} P95 (band: its CI)")
+                        label=f"{names[rl]} P95 (band P5-P95)")
             ax.set_title(f"{speed:g} km/h: {label}", fontsize=9)
             ax.set_xlabel("settlement of pier 4, mm")
-            ax.set_ylim(bottom=0)
+            ax.set_ylim(0, 1.15 * max([r[2] for rl in RAILS
+                                          for r in pct.get((rl, speed, metric), [])] or [1.0]))
             ax.grid(True, lw=0.3)
             if i == 0:
                 ax.legend(fontsize=7, loc="lower right")

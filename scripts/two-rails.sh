@@ -40,5 +40,5 @@ for rails in 1 2; do
     "$ttb" study "$toml" --realisations "$realisations" --threads "$threads" \
     --out "$out/$name" --force --no-plots
 done
-python3 plots/plot_two_rails.py "$out" --png-dir "$png_dir"
+/usr/bin/python3 plots/plot_two_rails.py "$out" --png-dir "$png_dir"  # Debian's, with matplotlib
 echo "two-rails: results in $out/rails-{1,2}/ (percentiles.csv, realisations.csv), figures in $png_dir"
