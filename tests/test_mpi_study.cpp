@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "test_resume_common.hpp"
 
@@ -194,6 +196,63 @@ TEST(MpiStudy, InputErrorExitsTwoWithOneMessage) {
   const std::string log2 = read_file(kTmp / "busy.log");
   EXPECT_EQ(rc2, 2) << log2;
   EXPECT_EQ(count(log2, "ttb: error: --out"), 1u) << log2;
+}
+
+// The two-rail model (model.rails = 2, cross-level on by default) keeps the rule that a row
+// does not depend on how the realisations are spread: 1 thread at the build's SIMD width, 2
+// threads at one lane, and (with MPI) 2 ranks give the same outputs, every CSV byte and every
+// results.h5 value (exempt: provenance created_utc, wall_time_s, threads, ranks, lanes).
+std::vector<std::string> rails_study(const fs::path& out, const std::string& threads,
+                                     const std::string& lanes) {
+  static const fs::path file = [] {
+    // One speed, 3 realisations (a two-rail passage costs 2 one-rail ones): 6 passages, at
+    // the build's width one part-filled batch per case, at one lane 3 batches per case.
+    std::string t = tiny_study_toml(3);
+    const auto put = [&t](const std::string& a, const std::string& b) {
+      const auto pos = t.find(a);
+      if (pos == std::string::npos) throw std::logic_error("tiny study lacks " + a);
+      t.replace(pos, a.size(), b);
+    };
+    put("speeds_kmh = [200, 250]", "speeds_kmh = [250]");
+    put("[train]\n", "[model]\nrails = 2\n\n[train]\n");
+    return write_file(kTmp / "tiny_rails.toml", t);
+  }();
+  std::vector<std::string> a = {TTB_EXE,      "study",     file.string(), "--out",
+                                out.string(), "--threads", threads,       "--no-plots"};
+  if (!lanes.empty()) a.insert(a.end(), {"--lanes", lanes});  // empty: the build's SIMD width
+  return a;
+}
+
+const fs::path& rails_reference() {
+  static const fs::path out = [] {
+    const fs::path o = kTmp / "rails_t2l1";
+    fs::remove_all(o);
+    EXPECT_EQ(run_command(rails_study(o, "2", "1"), kTmp / "rails_t2l1.log"), 0)
+        << read_file(kTmp / "rails_t2l1.log");
+    return o;
+  }();
+  return out;
+}
+
+TEST(MpiStudy, TwoRailRowsDoNotDependOnThreadsOrLanes) {
+  const fs::path& ref = rails_reference();
+  ASSERT_NE(read_file(ref / "realisations.csv").find("wheelset_unloading"), std::string::npos)
+      << "not a two-rail table";
+  const fs::path out = kTmp / "rails_t1";
+  fs::remove_all(out);
+  ASSERT_EQ(run_command(rails_study(out, "1", ""), kTmp / "rails_t1.log"), 0)
+      << read_file(kTmp / "rails_t1.log");
+  expect_same_outputs(ref, out, 4, {"/provenance@lanes"});
+}
+
+TEST(MpiStudy, TwoRailRowsDoNotDependOnRanks) {
+  TTB_REQUIRE_MPI();
+  const fs::path& ref = rails_reference();
+  const fs::path out = kTmp / "rails_np2";
+  fs::remove_all(out);
+  ASSERT_EQ(run_command(mpirun(2, rails_study(out, "1", "1")), kTmp / "rails_np2.log"), 0)
+      << read_file(kTmp / "rails_np2.log");
+  expect_same_outputs(ref, out);
 }
 
 }  // namespace
