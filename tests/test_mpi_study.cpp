@@ -52,13 +52,6 @@ constexpr bool kBuiltWithMpi = true;
 constexpr bool kBuiltWithMpi = false;
 #endif
 
-std::vector<std::string> mpirun(int ranks, std::vector<std::string> args) {
-  std::vector<std::string> a = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np",
-                                std::to_string(ranks)};
-  a.insert(a.end(), args.begin(), args.end());
-  return a;
-}
-
 std::vector<std::string> study(const fs::path& out, const std::string& threads,
                                std::vector<std::string> extra = {}) {
   std::vector<std::string> a = {TTB_EXE,     "study",      (kTmp / "tiny.toml").string(),

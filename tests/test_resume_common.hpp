@@ -158,6 +158,28 @@ inline ::testing::AssertionResult interrupt_after_batches(const std::vector<std:
   return ::testing::AssertionSuccess();
 }
 
+// `mpirun -np ranks` in front of `args` (as root and oversubscribed: CI runs as root on 2 cores).
+inline std::vector<std::string> mpirun(int ranks, const std::vector<std::string>& args) {
+  std::vector<std::string> a = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np",
+                                std::to_string(ranks)};
+  a.insert(a.end(), args.begin(), args.end());
+  return a;
+}
+
+// Why a rank-independence test of the Release build cannot run here ("" when it can): no MPI
+// in this build, an ASan + UBSan build (OpenMPI's own allocations need LeakSanitizer
+// suppressions, tests/test_mpi_study.cpp sets them up; the rank independence is a property of
+// the code, checked in Release), or no mpirun on PATH.
+inline std::string release_mpi_skip_reason() {
+#if !defined(TTB_HAVE_MPI)
+  return "built without MPI (TTB_HAVE_MPI unset)";
+#elif defined(TTB_SANITIZE)
+  return "MPI case runs in the Release build";
+#else
+  return std::system("command -v mpirun > /dev/null 2>&1") == 0 ? "" : "no mpirun";
+#endif
+}
+
 // ---- HDF5: every dataset and attribute as (path -> value bytes) ----
 
 inline std::string h5_bytes_of_strings(std::vector<char*>& ptrs) {

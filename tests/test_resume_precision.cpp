@@ -204,26 +204,15 @@ TEST(PrecisionStudy, ResumeOfARunInterruptedMidCaseGivesTheSameOutputs) {
   expect_same_outputs(ref, out, 5, {"/provenance@lanes"});
 }
 
-#ifdef TTB_HAVE_MPI
-constexpr bool kBuiltWithMpi = true;
-#else
-constexpr bool kBuiltWithMpi = false;
-#endif
-
 TEST(PrecisionStudy, TwoRanksEqualOneProcess) {
-  if (!kBuiltWithMpi) GTEST_SKIP() << "built without MPI (TTB_HAVE_MPI unset)";
-#ifdef TTB_SANITIZE
-  // As tests/test_slow_rare_event_ranks_resume.cpp: OpenMPI's allocations need LeakSanitizer
-  // suppressions; the rank independence is a property of the code, checked in Release.
-  GTEST_SKIP() << "MPI case runs in the Release build";
-#endif
-  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
+  if (const std::string why = release_mpi_skip_reason(); !why.empty()) GTEST_SKIP() << why;
   const fs::path& ref = reference();
   const fs::path out = kTmp / "two";
   fs::remove_all(out);
-  std::vector<std::string> a = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np", "2"};
-  for (const auto& s : study(kTmp / "precision.toml", out, {"--threads", "1"})) a.push_back(s);
-  ASSERT_EQ(run_command(a, kTmp / "two.log"), 0) << read_file(kTmp / "two.log");
+  ASSERT_EQ(run_command(mpirun(2, study(kTmp / "precision.toml", out, {"--threads", "1"})),
+                        kTmp / "two.log"),
+            0)
+      << read_file(kTmp / "two.log");
   expect_same_outputs(ref, out, 5);
 }
 

@@ -75,28 +75,12 @@ TEST(RareEventStudy, ResumeGivesTheSameOutputs) {
   expect_same_outputs(ref, out, 6);
 }
 
-#ifdef TTB_HAVE_MPI
-constexpr bool kBuiltWithMpi = true;
-#else
-constexpr bool kBuiltWithMpi = false;
-#endif
-
 TEST(RareEventStudy, TwoRanksEqualOneProcess) {
-  if (!kBuiltWithMpi) GTEST_SKIP() << "built without MPI (TTB_HAVE_MPI unset)";
-#ifdef TTB_SANITIZE
-  // OpenMPI's own allocations need LeakSanitizer suppressions (tests/test_mpi_study.cpp sets
-  // them up); the rank independence is a property of the code, checked in Release.
-  GTEST_SKIP() << "MPI case runs in the Release build";
-#endif
-  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
+  if (const std::string why = release_mpi_skip_reason(); !why.empty()) GTEST_SKIP() << why;
   const fs::path& ref = reference();
   const fs::path out = kTmp / "two";
   fs::remove_all(out);
-  const std::vector<std::string> args = {"mpirun", "--allow-run-as-root", "--oversubscribe", "-np",
-                                         "2"};
-  std::vector<std::string> a = args;
-  for (const auto& s : study(out)) a.push_back(s);
-  const int rc = run_command(a, kTmp / "two.log");
+  const int rc = run_command(mpirun(2, study(out)), kTmp / "two.log");
   ASSERT_EQ(rc, 0) << read_file(kTmp / "two.log");
   expect_same_outputs(ref, out, 6);
 }
